@@ -1,0 +1,13 @@
+# File readers, parameter structs and the transfer-function table: the only code the OpenCL
+# renderer and the reference renderer share.
+add_library(keylight_common STATIC
+  volume.cpp
+  volume_io.cpp
+  transfer_function.cpp
+  image_io.cpp
+  params.cpp
+  scene.cpp)
+target_include_directories(keylight_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(keylight_common
+  PUBLIC glm::glm
+  PRIVATE keylight_flags nlohmann_json::nlohmann_json ZLIB::ZLIB opencv_core opencv_imgcodecs)

@@ -1,0 +1,95 @@
+// Light volume sweep (M10-M15, docs/model.md "Light volume"). Per slice, two kernels:
+//  light_transmit: P(q) = L_prev(q) * tau(q) at the tap points q = (a - o_u, b - o_v) of every cell
+//    (a, b) of an extended grid (m_u + 2) x (m_v + 2), a, b in [-1, m]. Tap t of cell (a, b) is
+//    q_t = (a + t_u - o_u, b + t_v - o_v), i.e. the tap point of cell (a + t_u, b + t_v), so each
+//    product is computed once instead of 9 times, with the same value.
+//  light_gather: L_K(a, b) = sum_t w_t P(a + t_u, b + t_v), written to the next slice and the volume.
+// Slice buffers: m_u * m_v float4, u fastest: rgb = scattered light S, w = RDRS10 direct factor d.
+// Light volume: m.x * m.y * m.z float4 (rgb = L), x fastest.
+// Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the data from an image.
+#include "sampling.clh"
+#include "shared_types.clh"
+#include "transfer.clh"
+
+inline size_t kl_light_index(const LightParams* p, int a, int b, int k) {
+    const int4 c = a * p->axisU + b * p->axisV + k * p->axisK;
+    return ((size_t)c.z * (size_t)p->lightDims.y + (size_t)c.y) * (size_t)p->lightDims.x +
+           (size_t)c.x;
+}
+
+// Entry slice: unattenuated light I everywhere (M12).
+__kernel void light_entry(__global float4* slice, __global float4* light, LightParams p) {
+    const int a = get_global_id(0), b = get_global_id(1);
+    if (a >= p.slice.x || b >= p.slice.y)
+        return;
+    slice[(size_t)b * (size_t)p.slice.x + (size_t)a] = (float4)(p.intensity.xyz, 1.0f);
+    light[kl_light_index(&p, a, b, p.slice.z)] = (float4)(p.intensity.xyz, 1.0f);
+}
+
+// Bilinear read of the previous slice; corners outside the slice read the border (I, 1) (M12).
+inline float4 kl_slice_bilinear(__global const float4* slice, const LightParams* p, float qa,
+                                float qb) {
+    const float fa = floor(qa), fb = floor(qb);
+    const int a0 = (int)fa, b0 = (int)fb;
+    const float wa = qa - fa, wb = qb - fb;
+    const float4 border = (float4)(p->intensity.xyz, 1.0f);
+    float4 c[4];
+    for (int j = 0; j < 4; ++j) {
+        const int a = a0 + (j & 1), b = b0 + (j >> 1);
+        const bool inside = a >= 0 && a < p->slice.x && b >= 0 && b < p->slice.y;
+        c[j] = inside ? slice[(size_t)b * (size_t)p->slice.x + (size_t)a] : border;
+    }
+    return mix(mix(c[0], c[1], wa), mix(c[2], c[3], wa), wb);
+}
+
+__kernel void light_transmit(KL_SCALAR_GRID volume, __global const float4* transfer,
+                             __global const float4* prev, __global float4* product,
+                             LightParams p) {
+    const int ea = get_global_id(0), eb = get_global_id(1);
+    const int ew = p.slice.x + 2;
+    if (ea >= ew || eb >= p.slice.y + 2)
+        return;
+    const float qa = (float)(ea - 1) - p.offset.x, qb = (float)(eb - 1) - p.offset.y;
+    const float4 lprev = kl_slice_bilinear(prev, &p, qa, qb);
+
+    // World point of (q, K') as a data cell coordinate.
+    const float3 index = qa * convert_float3(p.axisU.xyz) + qb * convert_float3(p.axisV.xyz) +
+                         (float)p.slice.w * convert_float3(p.axisK.xyz);
+    const float3 u = (index + 0.5f) * p.cellToData.xyz;
+    float4 tf = (float4)(0.0f);
+    if (kl_inside(p.dims.xyz, u))
+        tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, p.dims.xyz, u));
+    const float logT = kl_log_transmittance(tf.w, p.offset.z);
+    // M14: channels the material lacks are absorbed more; exponent >= 1, so never lighter.
+    const float3 tau = exp((1.0f + p.offset.w * (1.0f - tf.xyz)) * logT);
+    float4 out;
+    out.xyz = lprev.xyz * tau;
+#ifdef KL_RDRS10
+    out.w = lprev.w * exp(logT);
+#else
+    out.w = 1.0f;
+#endif
+    product[(size_t)eb * (size_t)ew + (size_t)ea] = out;
+}
+
+__kernel void light_gather(__global const float4* product, __global float4* next,
+                           __global float4* light, LightParams p) {
+    const int a = get_global_id(0), b = get_global_id(1);
+    if (a >= p.slice.x || b >= p.slice.y)
+        return;
+    const size_t ew = (size_t)p.slice.x + 2;
+    float3 s = (float3)(0.0f);
+    for (int tv = 0; tv < 3; ++tv) {
+        __global const float4* row = product + (size_t)(b + tv) * ew + (size_t)a;
+        const float4 w = p.weights[tv];
+        s += w.x * row[0].xyz + w.y * row[1].xyz + w.z * row[2].xyz;
+    }
+    const float d = product[(size_t)(b + 1) * ew + (size_t)(a + 1)].w;
+    next[(size_t)b * (size_t)p.slice.x + (size_t)a] = (float4)(s, d);
+#ifdef KL_RDRS10
+    const float3 l = (1.0f - p.mix.x) * d * p.intensity.xyz + p.mix.x * s;
+#else
+    const float3 l = s;
+#endif
+    light[kl_light_index(&p, a, b, p.slice.z)] = (float4)(l, 1.0f);
+}

@@ -1,0 +1,95 @@
+// Front-to-back ray casting (M17-M23, docs/model.md "Camera" and "Ray march").
+//   volume: data f (n, x fastest); shape: g volume (n); light: light volume (m, rgba, rgb = L);
+//   transfer: table of p.dims.w float4 entries; image: width * height float4, row 0 at the top.
+// Options (each cue is compiled out when its mode does not use it, never multiplied by 1):
+//   KL_CUE_GI (light volume), KL_CUE_L (fill light, needs the gradient), KL_CUE_O (shape factor),
+//   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers).
+#include "sampling.clh"
+#include "shared_types.clh"
+#include "transfer.clh"
+
+#ifdef KL_CUE_L
+// M17/M18: Blinn-Phong with |N.l|; an undefined normal gives k_a + k_d and no specular.
+inline float kl_fill_light(KL_SCALAR_GRID volume, const RaycastParams* p, float3 pos, float3 u,
+                           float3 dir) {
+    const float3 du = (float3)(1.0f);
+    const int3 n = p->dims.xyz;
+    const float3 grad =
+        (float3)(kl_sample_scalar(volume, n, u + (float3)(du.x, 0, 0)) -
+                     kl_sample_scalar(volume, n, u - (float3)(du.x, 0, 0)),
+                 kl_sample_scalar(volume, n, u + (float3)(0, du.y, 0)) -
+                     kl_sample_scalar(volume, n, u - (float3)(0, du.y, 0)),
+                 kl_sample_scalar(volume, n, u + (float3)(0, 0, du.z)) -
+                     kl_sample_scalar(volume, n, u - (float3)(0, 0, du.z))) *
+        (0.5f * p->invSpacing.xyz);
+    const float len = length(grad);
+    if (len < p->march.w)
+        return p->fill.x + p->fill.y;
+    const float3 normal = -grad / len;
+    const float3 l = normalize(p->fillPos.xyz - pos);
+    const float3 h = normalize(l - dir);
+    return p->fill.x + p->fill.y * fabs(dot(normal, l)) +
+           p->fill.z * pow(fmax(dot(normal, h), 0.0f), p->fill.w);
+}
+#endif
+
+__kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID light,
+                      __global const float4* transfer, __global float4* image, RaycastParams p) {
+    const int px = get_global_id(0), py = get_global_id(1);
+    if (px >= p.image.x || py >= p.image.y)
+        return;
+    const float sx = (2.0f * ((float)px + 0.5f) / (float)p.image.x - 1.0f) * p.screen.x;
+    const float sy = (1.0f - 2.0f * ((float)py + 0.5f) / (float)p.image.y) * p.screen.y;
+#ifdef KL_ORTHO
+    const float3 origin = p.eye.xyz + p.screen.z * (sx * p.right.xyz + sy * p.up.xyz);
+    const float3 dir = p.forward.xyz;
+#else
+    const float3 origin = p.eye.xyz;
+    const float3 dir = normalize(p.forward.xyz + sx * p.right.xyz + sy * p.up.xyz);
+#endif
+    // Slab intersection with [-h, h].
+    const float3 inv = 1.0f / dir;
+    const float3 ta = (-p.halfExtent.xyz - origin) * inv, tb = (p.halfExtent.xyz - origin) * inv;
+    const float3 tmin = fmin(ta, tb), tmax = fmax(ta, tb);
+    const float t0 = fmax(fmax(fmax(tmin.x, tmin.y), tmin.z), 0.0f);
+    const float t1 = fmin(fmin(tmax.x, tmax.y), tmax.z);
+
+    float3 acc = (float3)(0.0f);
+    float transmittance = 1.0f;
+    const int3 n = p.dims.xyz;
+#ifdef KL_CUE_GI
+    // M19: Henyey-Greenstein, isotropic = 1; constant along a ray.
+    const float g = p.shading.y;
+    const float cosTheta = -dot(p.keyDir.xyz, dir);
+    const float phase = (1.0f - g * g) / pow(1.0f + g * g - 2.0f * g * cosTheta, 1.5f);
+#endif
+    const float step = p.march.x;
+    for (float k = 0.5f;; k += 1.0f) {
+        const float t = t0 + k * step;
+        if (!(t < t1))
+            break;
+        const float3 pos = origin + t * dir;
+        const float3 u = (pos + p.halfExtent.xyz) * p.invSpacing.xyz;
+        const float4 tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, n, u));
+        if (tf.w <= 0.0f) // transparent: adds nothing, skip the shading (docs/model.md)
+            continue;
+        const float logT = kl_log_transmittance(tf.w, p.march.y);
+        const float alpha = -expm1(logT);
+        float3 c = tf.xyz;
+#ifdef KL_CUE_GI
+        c *= phase * kl_sample_rgba(light, p.lightDims.xyz, u * p.lightCellScale.xyz).xyz;
+#endif
+#ifdef KL_CUE_L
+        c *= kl_fill_light(volume, &p, pos, u, dir);
+#endif
+#ifdef KL_CUE_O
+        c *= clamp(kl_sample_scalar(shape, n, u) + p.shading.x, 0.0f, 1.0f);
+#endif
+        acc += transmittance * alpha * c;
+        transmittance *= 1.0f - alpha;
+        if (transmittance < p.march.z)
+            break;
+    }
+    const float3 pixel = acc + transmittance * p.background.xyz;
+    image[(size_t)py * (size_t)p.image.x + (size_t)px] = (float4)(pixel, 1.0f);
+}
