@@ -1,0 +1,175 @@
+#include "common/volume.h"
+
+#include "common/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+
+namespace keylight {
+
+std::size_t voxelSize(VoxelType type) {
+    switch (type) {
+    case VoxelType::UInt8:
+        return 1;
+    case VoxelType::UInt16:
+        return 2;
+    case VoxelType::Int16:
+        return 2;
+    case VoxelType::Float32:
+        return 4;
+    }
+    return 1;
+}
+
+const char* voxelTypeName(VoxelType type) {
+    switch (type) {
+    case VoxelType::UInt8:
+        return "uint8";
+    case VoxelType::UInt16:
+        return "uint16";
+    case VoxelType::Int16:
+        return "int16";
+    case VoxelType::Float32:
+        return "float32";
+    }
+    return "?";
+}
+
+std::optional<VoxelType> parseVoxelType(const std::string& name) {
+    for (VoxelType t : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32})
+        if (name == voxelTypeName(t))
+            return t;
+    return std::nullopt;
+}
+
+namespace {
+
+// memcpy instead of a cast: the byte vector has no alignment guarantee for wider types.
+template <typename T> T load(const std::uint8_t* p) {
+    T v;
+    std::memcpy(&v, p, sizeof(T));
+    return v;
+}
+
+template <typename T> void minMax(const std::uint8_t* p, std::size_t n, double& lo, double& hi) {
+    T mn = load<T>(p), mx = mn;
+    for (std::size_t i = 1; i < n; ++i) {
+        const T v = load<T>(p + i * sizeof(T));
+        mn = std::min(mn, v);
+        mx = std::max(mx, v);
+    }
+    lo = double(mn);
+    hi = double(mx);
+}
+
+std::string describe(const RawVolume& raw) {
+    return raw.source.empty() ? std::string("<volume in memory>") : raw.source;
+}
+
+} // namespace
+
+double RawVolume::value(std::size_t i) const {
+    const std::uint8_t* p = bytes.data() + i * voxelSize(type);
+    switch (type) {
+    case VoxelType::UInt8:
+        return double(*p);
+    case VoxelType::UInt16:
+        return double(load<std::uint16_t>(p));
+    case VoxelType::Int16:
+        return double(load<std::int16_t>(p));
+    case VoxelType::Float32:
+        return double(load<float>(p));
+    }
+    return 0.0;
+}
+
+Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
+    const std::size_t n = raw.voxelCount();
+    KEYLIGHT_CHECK(n > 0, describe(raw) + " has no voxels");
+    KEYLIGHT_CHECK(raw.bytes.size() == n * voxelSize(raw.type),
+                   describe(raw) + ": " + std::to_string(raw.bytes.size()) + " bytes for " +
+                       std::to_string(n) + " voxels of " + voxelTypeName(raw.type));
+
+    // M2: a NaN would poison every ray that touches it; name the voxel so the user can find it.
+    if (raw.type == VoxelType::Float32) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const float v = load<float>(raw.bytes.data() + i * 4);
+            if (!std::isfinite(v)) {
+                const std::size_t nx = std::size_t(raw.dims.x), ny = std::size_t(raw.dims.y);
+                std::ostringstream msg;
+                msg << describe(raw) << ": voxel (x " << i % nx << ", y " << (i / nx) % ny << ", z "
+                    << i / (nx * ny) << ") is " << (std::isnan(v) ? "NaN" : "infinite")
+                    << "; float volumes must hold finite values only";
+                throw InputError(msg.str());
+            }
+        }
+    }
+
+    double lo = 0.0, hi = 255.0;
+    if (window) {
+        lo = window->x;
+        hi = window->y;
+        if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi)) {
+            std::ostringstream msg;
+            msg << describe(raw) << ": window [" << lo << ", " << hi
+                << "] is invalid; expected finite lo < hi";
+            throw InputError(msg.str());
+        }
+    } else if (raw.type != VoxelType::UInt8) {
+        const std::uint8_t* p = raw.bytes.data();
+        switch (raw.type) {
+        case VoxelType::UInt16:
+            minMax<std::uint16_t>(p, n, lo, hi);
+            break;
+        case VoxelType::Int16:
+            minMax<std::int16_t>(p, n, lo, hi);
+            break;
+        case VoxelType::Float32:
+            minMax<float>(p, n, lo, hi);
+            break;
+        case VoxelType::UInt8:
+            break;
+        }
+        // A constant volume has no range to stretch: every voxel equals lo and maps to f = 0.
+        // Widening hi keeps the window valid for the transfer-function mapping (x - lo)/(hi - lo).
+        if (!(lo < hi))
+            hi = lo + 1.0;
+    }
+
+    Volume vol;
+    vol.dims = raw.dims;
+    vol.spacing = raw.spacing;
+    vol.windowLo = lo;
+    vol.windowHi = hi;
+    vol.name = raw.source.empty() ? std::string("volume")
+                                  : std::filesystem::path(raw.source).filename().string();
+    vol.f.resize(n);
+    // Divide rather than multiply by a reciprocal, so uint8 gives exactly v/255 (M2).
+    const double range = hi - lo;
+    for (std::size_t i = 0; i < n; ++i)
+        vol.f[i] = float(std::clamp((raw.value(i) - lo) / range, 0.0, 1.0));
+    return vol;
+}
+
+Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name) {
+    KEYLIGHT_CHECK(dims.x > 0 && dims.y > 0 && dims.z > 0, name + ": dims must be positive");
+    KEYLIGHT_CHECK(spacing.x > 0 && spacing.y > 0 && spacing.z > 0,
+                   name + ": spacing must be positive");
+    Volume vol;
+    vol.dims = dims;
+    vol.spacing = spacing;
+    KEYLIGHT_CHECK(f.size() == vol.voxelCount(), name + ": " + std::to_string(f.size()) +
+                                                     " values for " +
+                                                     std::to_string(vol.voxelCount()) + " voxels");
+    vol.f = std::move(f);
+    vol.windowLo = 0.0;
+    vol.windowHi = 1.0;
+    vol.name = std::move(name);
+    return vol;
+}
+
+} // namespace keylight
