@@ -1,0 +1,162 @@
+// The ray march (M17-M21): front-to-back compositing of C_tf * [P L_lv] * [L_local] * [S] along
+// each primary ray. docs/model.md "Ray march".
+#include "common/error.h"
+#include "reference/detail.h"
+#include "reference/reference_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace keylight::reference {
+
+namespace {
+
+using detail::GridGeometry;
+
+// What every ray of a frame reads; the cue volumes are empty when the mode does not use them.
+struct Scene {
+    const Volume& volume;
+    const std::vector<glm::vec4>& table;
+    const RenderParams& params;
+    Cues cues;
+    GridGeometry data;
+    GridGeometry light;
+    LightVolume lightVolume;
+    std::vector<double> shape;
+    glm::dvec3 omega;
+};
+
+// Henyey-Greenstein scaled so that isotropic scattering is 1 (M19).
+double phase(double g, double cosTheta) {
+    return (1.0 - g * g) / std::pow(1.0 + g * g - 2.0 * g * cosTheta, 1.5);
+}
+
+glm::dvec3 gradient(const Scene& scene, const glm::dvec3& p) {
+    const glm::dvec3 s = scene.volume.spacing;
+    glm::dvec3 grad;
+    for (int a = 0; a < 3; ++a) {
+        glm::dvec3 e(0.0);
+        e[a] = s[a];
+        grad[a] = (detail::sampleScalar(scene.volume, scene.data, p + e) -
+                   detail::sampleScalar(scene.volume, scene.data, p - e)) /
+                  (2.0 * s[a]);
+    }
+    return grad;
+}
+
+// The fill light's Blinn-Phong with |N.l| (M17, M18).
+double localLight(const Scene& scene, const glm::dvec3& p, const glm::dvec3& fillPosition,
+                  const glm::dvec3& direction) {
+    const FillLight& fill = scene.params.fill;
+    const glm::dvec3 grad = gradient(scene, p);
+    const double magnitude = glm::length(grad);
+    // Undefined normal: diffuse as if facing the light and no specular, so no NaN (M17).
+    if (magnitude * scene.volume.referenceStep() < 1e-4)
+        return fill.ka + fill.kd;
+    const glm::dvec3 n = -grad / magnitude;
+    const glm::dvec3 l = glm::normalize(fillPosition - p);
+    const glm::dvec3 h = glm::normalize(l + -direction);
+    return fill.ka + fill.kd * std::abs(glm::dot(n, l)) +
+           fill.ks * std::pow(std::max(glm::dot(n, h), 0.0), fill.shininess);
+}
+
+glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& fillPosition) {
+    const RenderParams& params = scene.params;
+    double t0, t1;
+    if (!detail::intersectBox(ray, scene.data.halfExtent, t0, t1))
+        return params.background;
+    t0 = std::max(t0, 0.0);
+    if (t1 <= t0)
+        return params.background;
+
+    const double referenceStep = scene.volume.referenceStep();
+    const double delta = params.stepScale * referenceStep;
+    const double phaseFactor = phase(params.phaseG, glm::dot(scene.omega, -ray.direction));
+    glm::dvec3 colour(0.0);
+    double transmittance = 1.0;
+    for (long k = 0;; ++k) {
+        const double t = t0 + (double(k) + 0.5) * delta;
+        if (!(t < t1))
+            break;
+        const glm::dvec3 p = ray.origin + t * ray.direction;
+        if (!detail::insideBox(p, scene.data.halfExtent))
+            continue; // empty outside the box (M3)
+        const detail::Classification m =
+            detail::classify(scene.table, detail::sampleScalar(scene.volume, scene.data, p));
+        const double alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
+        if (alpha == 0.0)
+            continue;
+
+        glm::dvec3 c = m.color;
+        if (scene.cues.lightVolume) {
+            const glm::dvec3 light = detail::trilinear<glm::dvec3>(
+                detail::trilinearCorners(scene.light, p), [&](int x, int y, int z) {
+                    return scene.lightVolume.L[scene.light.index(x, y, z)];
+                });
+            c *= phaseFactor * light;
+        }
+        if (scene.cues.local)
+            c *= localLight(scene, p, fillPosition, ray.direction);
+        if (scene.cues.object) {
+            const double g = detail::trilinear<double>(
+                detail::trilinearCorners(scene.data, p),
+                [&](int x, int y, int z) { return scene.shape[scene.data.index(x, y, z)]; });
+            c *= std::clamp(g + params.c, 0.0, 1.0); // M8
+        }
+
+        colour += transmittance * alpha * c;
+        transmittance *= 1.0 - alpha;
+        if (transmittance < params.earlyTermination)
+            break;
+    }
+    return colour + transmittance * params.background;
+}
+
+} // namespace
+
+Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+             const RenderParams& params, int threads) {
+    detail::checkVolume(volume);
+    detail::checkTable(tfTable);
+    KEYLIGHT_CHECK(params.width > 0 && params.height > 0, "reference render: image size " +
+                                                              std::to_string(params.width) + "x" +
+                                                              std::to_string(params.height));
+    KEYLIGHT_CHECK(params.stepScale > 0.0,
+                   "reference render: stepScale " + std::to_string(params.stepScale));
+
+    const Cues cues = cuesOf(params.mode);
+    Scene scene{volume,
+                tfTable,
+                params,
+                cues,
+                detail::dataGrid(volume),
+                detail::lightGrid(volume, params.light.scale),
+                {},
+                {},
+                glm::normalize(params.keyLight.direction)};
+    // A cue the mode does not use is neither computed nor sampled (METHOD "what is recomputed").
+    if (cues.lightVolume)
+        scene.lightVolume =
+            lightVolume(volume, tfTable, params.keyLight, params.light,
+                        cues.rdrs10 ? Propagation::RDRS10 : Propagation::Scattering, threads);
+    if (cues.object)
+        scene.shape = shapeVolume(volume);
+
+    const detail::ViewFrame frame = detail::viewFrame(params.camera, volume.extent());
+    const glm::dvec3 fillPosition = params.fill.position.value_or(frame.eye);
+
+    Image image(params.width, params.height);
+    detail::parallelFor(params.height, threads, [&](int j) {
+        for (int i = 0; i < params.width; ++i) {
+            const glm::dvec3 rgb = march(
+                scene, detail::primaryRay(frame, i, j, params.width, params.height), fillPosition);
+            float* out = image.pixel(i, j);
+            for (int ch = 0; ch < 3; ++ch)
+                out[ch] = float(rgb[ch]);
+        }
+    });
+    return image;
+}
+
+} // namespace keylight::reference

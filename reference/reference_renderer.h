@@ -1,0 +1,31 @@
+#pragma once
+// The independent reference renderer (METHOD.md E1, E2): plain scalar C++ in double precision,
+// following docs/model.md. It shares nothing with kernels/ or host/ beyond common/.
+#include "common/image.h"
+#include "common/params.h"
+#include "common/volume.h"
+
+#include <glm/glm.hpp>
+#include <vector>
+
+namespace keylight::reference {
+
+/// g = 27 f - sum of the 26 neighbours, clamp-to-edge (M6, M7); x fastest.
+std::vector<double> shapeVolume(const Volume& volume);
+
+/// Key light arriving at each light-grid cell centre (M10-M15).
+struct LightVolume {
+    glm::ivec3 dims{0};
+    std::vector<glm::dvec3> L; ///< x fastest
+};
+
+/// Builds the light volume by the scattering sweep (M13) or the RDRS10 split (M15).
+LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+                        const KeyLight& keyLight, const LightVolumeParams& params,
+                        Propagation propagation, int threads = 0);
+
+/// Renders one frame (M17-M23); threads = 0 uses all hardware threads.
+Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+             const RenderParams& params, int threads = 0);
+
+} // namespace keylight::reference
