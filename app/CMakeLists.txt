@@ -1,0 +1,11 @@
+# The keylight command.
+add_executable(keylight
+  main.cpp
+  cli_common.cpp
+  cmd_render.cpp
+  cmd_devices.cpp
+  cmd_diff.cpp
+  cli_common.h
+  commands.h)
+target_link_libraries(keylight PRIVATE keylight_host keylight_reference keylight_compare
+  keylight_flags CLI11::CLI11 nlohmann_json::nlohmann_json)

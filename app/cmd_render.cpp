@@ -1,0 +1,312 @@
+#include "app/cli_common.h"
+#include "app/commands.h"
+#include "common/error.h"
+#include "common/image.h"
+#include "common/params.h"
+#include "common/scene.h"
+#include "common/transfer_function.h"
+#include "common/volume_io.h"
+#include "host/renderer.h"
+#include "reference/reference_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace keylight::cli {
+
+namespace {
+
+struct RenderOptions {
+    std::string volume;
+    std::string output;
+    std::string floatOutput;
+    bool force = false;
+    std::string mode = "GI+L+O";
+    std::string light = "-1,-1,-1";
+    std::string lightIntensity = "1,1,1";
+    std::string camera = "30,20,3.5";
+    double fov = 30.0;
+    bool ortho = false;
+    std::string up = "+z";
+    std::string size = "512x512";
+    std::string tf;
+    std::string tfName;
+    double c = 0.3;
+    double step = 0.5;
+    double lightScale = 0.5;
+    double softness = 1.0;
+    double chroma = 0.5;
+    double beta = 0.5;
+    double phaseG = 0.0;
+    double ka = 0.4, kd = 0.6, ks = 0.2, shininess = 32.0;
+    std::string fillPos;
+    std::string background = "1,1,1";
+    double earlyTermination = 1e-3;
+    std::string window;
+    std::string dims;
+    std::string type;
+    std::string spacing = "1,1,1";
+    bool bigEndian = false;
+    int sceneSize = 160;
+    std::string backend = "opencl";
+    int threads = 0;
+    bool profile = false;
+    DeviceFlags deviceFlags;
+};
+
+std::string defaultPreset(const std::string& volumePath) {
+    if (volumePath.empty())
+        return "scene";
+    std::string stem = std::filesystem::path(volumePath).stem().string();
+    std::transform(stem.begin(), stem.end(), stem.begin(),
+                   [](unsigned char ch) { return std::tolower(ch); });
+    for (const char* name : {"bonsai", "backpack", "teapot", "head"})
+        if (stem.find(name) != std::string::npos)
+            return name;
+    return "grey";
+}
+
+Volume loadVolume(const RenderOptions& o) {
+    if (o.volume.empty()) {
+        std::fprintf(stderr, "keylight: no VOLUME given: rendering the built-in scene (%d^3)\n",
+                     o.sceneSize);
+        return makeBuiltinScene(o.sceneSize);
+    }
+    std::optional<RawLayout> layout;
+    if (!o.dims.empty()) {
+        const glm::dvec3 d = parseVec3("--dims", o.dims);
+        for (int i = 0; i < 3; ++i)
+            if (d[i] < 1 || d[i] > 1 << 20 || d[i] != std::floor(d[i]))
+                throw InputError("--dims '" + o.dims + "': expected three positive integers X,Y,Z");
+        auto type = parseVoxelType(o.type);
+        if (!type)
+            throw InputError("--type '" + o.type + "': expected uint8, uint16, int16 or float32");
+        const glm::dvec3 s = parseVec3("--spacing", o.spacing);
+        if (!(s.x > 0 && s.y > 0 && s.z > 0))
+            throw InputError("--spacing '" + o.spacing + "': expected three positive numbers");
+        layout = RawLayout{glm::ivec3(d), *type, s, o.bigEndian};
+    } else if (!o.type.empty()) {
+        throw InputError("--type needs --dims (both describe a headerless raw file)");
+    }
+    const RawVolume raw = readVolume(o.volume, layout);
+    std::optional<glm::dvec2> window;
+    if (!o.window.empty()) {
+        window = parseVec2("--window", o.window);
+        if (!(window->y > window->x))
+            throw InputError("--window '" + o.window + "': expected LO,HI with LO < HI");
+    }
+    Volume volume = normalize(raw, window);
+    std::fprintf(
+        stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
+        o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z, voxelTypeName(raw.type),
+        volume.spacing.x, volume.spacing.y, volume.spacing.z, volume.windowLo, volume.windowHi,
+        raw.type == VoxelType::UInt8 || window ? "" : " (data min..max; set with --window)");
+    return volume;
+}
+
+RenderParams makeParams(const RenderOptions& o) {
+    RenderParams p;
+    auto mode = parseMode(o.mode);
+    if (!mode)
+        throw InputError("--mode '" + o.mode +
+                         "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
+    p.mode = *mode;
+    p.keyLight.direction = parseVec3("--light", o.light);
+    if (glm::length(p.keyLight.direction) == 0.0)
+        throw InputError("--light '" + o.light + "': the direction must not be zero");
+    p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity);
+    for (int i = 0; i < 3; ++i)
+        checkRange("--light-intensity", p.keyLight.intensity[i], 0.0, 1e6);
+    const glm::dvec3 cam = parseVec3("--camera", o.camera);
+    p.camera.azimuthDeg = cam.x;
+    p.camera.elevationDeg = checkRange("--camera elevation", cam.y, -90.0, 90.0);
+    p.camera.distance = checkRange("--camera distance", cam.z, 1e-3, 1e6);
+    p.camera.fovDeg = checkRange("--fov", o.fov, 0.1, 179.0);
+    p.camera.orthographic = o.ortho;
+    auto up = parseUpAxis(o.up);
+    if (!up)
+        throw InputError("--up '" + o.up + "': expected +x, -x, +y, -y, +z or -z");
+    p.camera.up = *up;
+    const glm::ivec2 size = parseSize("--size", o.size);
+    p.width = size.x;
+    p.height = size.y;
+    p.c = checkRange("--c", o.c, -100.0, 100.0);
+    p.stepScale = checkRange("--step", o.step, 1.0 / 1024.0, 64.0);
+    p.light.scale = checkRange("--light-scale", o.lightScale, 1.0 / 64.0, 1.0);
+    p.light.softness = checkRange("--softness", o.softness, 0.0, 1.0);
+    p.light.chroma = checkRange("--chroma", o.chroma, 0.0, 1.0);
+    p.light.rdrsBeta = checkRange("--beta", o.beta, 0.0, 1.0);
+    p.phaseG = checkRange("--phase-g", o.phaseG, -0.99, 0.99);
+    p.fill.ka = checkRange("--ka", o.ka, 0.0, 100.0);
+    p.fill.kd = checkRange("--kd", o.kd, 0.0, 100.0);
+    p.fill.ks = checkRange("--ks", o.ks, 0.0, 100.0);
+    p.fill.shininess = checkRange("--shininess", o.shininess, 0.0, 10000.0);
+    if (!o.fillPos.empty())
+        p.fill.position = parseVec3("--fill-pos", o.fillPos);
+    p.background = parseVec3("--background", o.background);
+    for (int i = 0; i < 3; ++i)
+        checkRange("--background", p.background[i], 0.0, 1e6);
+    p.earlyTermination = checkRange("--early-termination", o.earlyTermination, 0.0, 1.0);
+    return p;
+}
+
+void printProfile(ClContext& ctx, double loadMs, double renderMs) {
+    std::printf("device: %s [%s], sampling: %s\n", ctx.info().deviceName.c_str(),
+                ctx.info().platformName.c_str(), ctx.usesImages() ? "image" : "buffer");
+    std::printf("%-16s %9s %12s %14s\n", "kernel", "enqueues", "total ms", "ms/enqueue");
+    double total = 0.0;
+    for (const auto& [name, stat] : ctx.kernelStats()) {
+        std::printf("%-16s %9llu %12.3f %14.4f\n", name.c_str(), (unsigned long long)stat.enqueues,
+                    stat.totalMs, stat.totalMs / double(std::max<std::uint64_t>(stat.enqueues, 1)));
+        total += stat.totalMs;
+    }
+    std::printf("%-16s %9s %12.3f\n", "all kernels", "", total);
+    std::printf("uploads: %llu (%.1f MiB); volume load %.1f ms; frame wall time %.1f ms "
+                "(includes kernel builds: %zu programs)\n",
+                (unsigned long long)ctx.uploads(), double(ctx.uploadBytes()) / (1 << 20), loadMs,
+                renderMs, ctx.programs().builds());
+}
+
+void runRender(const RenderOptions& o) {
+    using Clock = std::chrono::steady_clock;
+    auto ms = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    if (o.output.empty() && o.floatOutput.empty())
+        throw InputError("-o/--output: give an output PNG (or --float out.pfm)");
+    const std::filesystem::path out(o.output);
+    if (!o.output.empty()) {
+        auto ext = out.extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(),
+                       [](unsigned char ch) { return std::tolower(ch); });
+        if (ext != ".png" && ext != ".pfm")
+            throw InputError("-o '" + o.output + "': expected a .png or .pfm file name");
+        checkOutputPath("-o", out, o.force);
+    }
+    if (!o.floatOutput.empty()) {
+        if (std::filesystem::path(o.floatOutput).extension() != ".pfm")
+            throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
+        checkOutputPath("--float", o.floatOutput, o.force);
+    }
+    for (const auto& path : {o.output, o.floatOutput}) {
+        std::error_code ec;
+        if (!path.empty() && !o.volume.empty() && std::filesystem::equivalent(path, o.volume, ec))
+            throw InputError("output '" + path + "' is the input volume; refusing to overwrite it");
+    }
+    const RenderParams params = makeParams(o);
+    const auto t0 = Clock::now();
+    const Volume volume = loadVolume(o);
+    const TransferFunction tf = [&] {
+        if (o.tf.empty())
+            return builtinTransferFunction(defaultPreset(o.volume));
+        if (!o.tfName.empty())
+            return readParaViewTransferFunction(o.tf, o.tfName);
+        return loadTransferFunction(o.tf);
+    }();
+    const auto t1 = Clock::now();
+
+    Image image;
+    if (o.backend == "reference") {
+        image = reference::render(volume,
+                                  tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi}),
+                                  params, o.threads);
+        const auto t2 = Clock::now();
+        if (o.profile)
+            std::printf("reference renderer: volume load %.1f ms, frame %.1f ms\n", ms(t0, t1),
+                        ms(t1, t2));
+    } else {
+        auto ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
+        Renderer renderer(ctx, volume, tf);
+        image = renderer.render(params);
+        const auto t2 = Clock::now();
+        if (o.profile)
+            printProfile(*ctx, ms(t0, t1), ms(t1, t2));
+    }
+    for (float v : image.rgb)
+        KEYLIGHT_CHECK(std::isfinite(v), "the rendered image has a non-finite pixel");
+    if (!o.output.empty())
+        writeImage(out, image);
+    if (!o.floatOutput.empty())
+        writeImage(o.floatOutput, image);
+    std::fprintf(stderr, "keylight: wrote %s%s%s (%dx%d, %s)\n", o.output.c_str(),
+                 o.output.empty() || o.floatOutput.empty() ? "" : " and ", o.floatOutput.c_str(),
+                 image.width, image.height, modeName(params.mode));
+}
+
+} // namespace
+
+void addRenderCommand(CLI::App& app) {
+    auto o = std::make_shared<RenderOptions>();
+    auto* cmd = app.add_subcommand("render", "Render a volume (or the built-in scene) to an image");
+    cmd->add_option("volume", o->volume,
+                    "Volume file: .nrrd, .nhdr, .mhd, .mha, or raw with --dims/--type (none: the "
+                    "built-in scene)");
+    cmd->add_option("-o,--output", o->output,
+                    "Output image, .png (8-bit, clamped) or .pfm (float)");
+    cmd->add_option("--float", o->floatOutput, "Also write the float image to this .pfm");
+    cmd->add_flag("-f,--force", o->force, "Overwrite existing output files");
+    cmd->add_option("--mode", o->mode, "GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10")
+        ->capture_default_str();
+    cmd->add_option("--light", o->light,
+                    "Key light direction X,Y,Z (from the light into the scene, world axes)")
+        ->capture_default_str();
+    cmd->add_option("--light-intensity", o->lightIntensity, "Key light intensity R,G,B")
+        ->capture_default_str();
+    cmd->add_option("--camera", o->camera,
+                    "Orbit camera AZ,EL,DIST (degrees, degrees, bounding-sphere radii)")
+        ->capture_default_str();
+    cmd->add_option("--fov", o->fov, "Vertical field of view in degrees")->capture_default_str();
+    cmd->add_flag("--ortho", o->ortho, "Orthographic camera");
+    cmd->add_option("--up", o->up, "World axis that points up: +x, -x, +y, -y, +z, -z")
+        ->capture_default_str();
+    cmd->add_option("--size", o->size, "Image size WxH")->capture_default_str();
+    cmd->add_option("--tf", o->tf,
+                    "Transfer function: ParaView preset JSON file or a built-in name "
+                    "(default: by file name, else grey; scene for the built-in scene)");
+    cmd->add_option("--tf-name", o->tfName, "Preset name inside a ParaView JSON file with several");
+    cmd->add_option("--c", o->c, "Object-space factor c of S = clamp(g + c, 0, 1)")
+        ->capture_default_str();
+    cmd->add_option("--step", o->step, "Ray step in units of the smallest spacing")
+        ->capture_default_str();
+    cmd->add_option("--light-scale", o->lightScale,
+                    "Light volume resolution per axis (1, 0.5, 0.25)")
+        ->capture_default_str();
+    cmd->add_option("--softness", o->softness, "Light blur sigma: 1 full 3x3 blur, 0 hard shadow")
+        ->capture_default_str();
+    cmd->add_option("--chroma", o->chroma, "Chromatic attenuation chi in [0, 1]")
+        ->capture_default_str();
+    cmd->add_option("--beta", o->beta, "RDRS10 scattered share beta in [0, 1]")
+        ->capture_default_str();
+    cmd->add_option("--phase-g", o->phaseG, "Henyey-Greenstein g of the phase function")
+        ->capture_default_str();
+    cmd->add_option("--ka", o->ka, "Fill light ambient k_a")->capture_default_str();
+    cmd->add_option("--kd", o->kd, "Fill light diffuse k_d")->capture_default_str();
+    cmd->add_option("--ks", o->ks, "Fill light specular k_s")->capture_default_str();
+    cmd->add_option("--shininess", o->shininess, "Fill light specular exponent")
+        ->capture_default_str();
+    cmd->add_option("--fill-pos", o->fillPos, "Fill light position X,Y,Z (default: the camera)");
+    cmd->add_option("--background", o->background, "Background R,G,B")->capture_default_str();
+    cmd->add_option("--early-termination", o->earlyTermination,
+                    "Stop a ray when its transmittance falls below this (0: never)")
+        ->capture_default_str();
+    cmd->add_option("--window", o->window,
+                    "Data window LO,HI mapped to [0, 1] (default: uint8 0,255, "
+                    "else the data's min,max)");
+    cmd->add_option("--dims", o->dims, "Raw file dimensions X,Y,Z");
+    cmd->add_option("--type", o->type, "Raw voxel type: uint8, uint16, int16, float32");
+    cmd->add_option("--spacing", o->spacing, "Raw voxel spacing X,Y,Z")->capture_default_str();
+    cmd->add_flag("--big-endian", o->bigEndian, "Raw file is big-endian");
+    cmd->add_option("--scene-size", o->sceneSize, "Built-in scene resolution per axis")
+        ->capture_default_str();
+    cmd->add_option("--backend", o->backend, "opencl, or reference (the CPU reference renderer)")
+        ->check(CLI::IsMember({"opencl", "reference"}))
+        ->capture_default_str();
+    cmd->add_option("--threads", o->threads, "Threads of the reference renderer (0: all)");
+    cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
+    o->deviceFlags.add(*cmd);
+    cmd->callback([o] { runRender(*o); });
+}
+
+} // namespace keylight::cli

@@ -1,0 +1,11 @@
+#pragma once
+// The subcommands; each registers itself with a callback that runs it.
+#include <CLI/CLI.hpp>
+
+namespace keylight::cli {
+
+void addRenderCommand(CLI::App& app);
+void addDevicesCommand(CLI::App& app);
+void addDiffCommand(CLI::App& app);
+
+} // namespace keylight::cli

@@ -1,0 +1,15 @@
+# The OpenCL backend: devices, programs, the three kernels' wrappers and the Renderer.
+add_library(keylight_host STATIC
+  cl_error.cpp
+  device.cpp
+  program_cache.cpp
+  shape_volume.cpp
+  light_volume.cpp
+  raycast.cpp
+  renderer.cpp)
+target_include_directories(keylight_host PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(keylight_host PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
+  CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(keylight_host
+  PUBLIC keylight_common OpenCL::OpenCL
+  PRIVATE keylight_flags keylight_kernels)

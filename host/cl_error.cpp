@@ -1,0 +1,82 @@
+#include "host/cl_error.h"
+
+namespace keylight {
+
+std::string clErrorName(int code) {
+    switch (code) {
+#define KL_CASE(name)                                                                              \
+    case name:                                                                                     \
+        return #name;
+        KL_CASE(CL_SUCCESS)
+        KL_CASE(CL_DEVICE_NOT_FOUND)
+        KL_CASE(CL_DEVICE_NOT_AVAILABLE)
+        KL_CASE(CL_COMPILER_NOT_AVAILABLE)
+        KL_CASE(CL_MEM_OBJECT_ALLOCATION_FAILURE)
+        KL_CASE(CL_OUT_OF_RESOURCES)
+        KL_CASE(CL_OUT_OF_HOST_MEMORY)
+        KL_CASE(CL_PROFILING_INFO_NOT_AVAILABLE)
+        KL_CASE(CL_MEM_COPY_OVERLAP)
+        KL_CASE(CL_IMAGE_FORMAT_MISMATCH)
+        KL_CASE(CL_IMAGE_FORMAT_NOT_SUPPORTED)
+        KL_CASE(CL_BUILD_PROGRAM_FAILURE)
+        KL_CASE(CL_MAP_FAILURE)
+        KL_CASE(CL_MISALIGNED_SUB_BUFFER_OFFSET)
+        KL_CASE(CL_EXEC_STATUS_ERROR_FOR_EVENTS_IN_WAIT_LIST)
+        KL_CASE(CL_COMPILE_PROGRAM_FAILURE)
+        KL_CASE(CL_LINKER_NOT_AVAILABLE)
+        KL_CASE(CL_LINK_PROGRAM_FAILURE)
+        KL_CASE(CL_DEVICE_PARTITION_FAILED)
+        KL_CASE(CL_KERNEL_ARG_INFO_NOT_AVAILABLE)
+        KL_CASE(CL_INVALID_VALUE)
+        KL_CASE(CL_INVALID_DEVICE_TYPE)
+        KL_CASE(CL_INVALID_PLATFORM)
+        KL_CASE(CL_INVALID_DEVICE)
+        KL_CASE(CL_INVALID_CONTEXT)
+        KL_CASE(CL_INVALID_QUEUE_PROPERTIES)
+        KL_CASE(CL_INVALID_COMMAND_QUEUE)
+        KL_CASE(CL_INVALID_HOST_PTR)
+        KL_CASE(CL_INVALID_MEM_OBJECT)
+        KL_CASE(CL_INVALID_IMAGE_FORMAT_DESCRIPTOR)
+        KL_CASE(CL_INVALID_IMAGE_SIZE)
+        KL_CASE(CL_INVALID_SAMPLER)
+        KL_CASE(CL_INVALID_BINARY)
+        KL_CASE(CL_INVALID_BUILD_OPTIONS)
+        KL_CASE(CL_INVALID_PROGRAM)
+        KL_CASE(CL_INVALID_PROGRAM_EXECUTABLE)
+        KL_CASE(CL_INVALID_KERNEL_NAME)
+        KL_CASE(CL_INVALID_KERNEL_DEFINITION)
+        KL_CASE(CL_INVALID_KERNEL)
+        KL_CASE(CL_INVALID_ARG_INDEX)
+        KL_CASE(CL_INVALID_ARG_VALUE)
+        KL_CASE(CL_INVALID_ARG_SIZE)
+        KL_CASE(CL_INVALID_KERNEL_ARGS)
+        KL_CASE(CL_INVALID_WORK_DIMENSION)
+        KL_CASE(CL_INVALID_WORK_GROUP_SIZE)
+        KL_CASE(CL_INVALID_WORK_ITEM_SIZE)
+        KL_CASE(CL_INVALID_GLOBAL_OFFSET)
+        KL_CASE(CL_INVALID_EVENT_WAIT_LIST)
+        KL_CASE(CL_INVALID_EVENT)
+        KL_CASE(CL_INVALID_OPERATION)
+        KL_CASE(CL_INVALID_GL_OBJECT)
+        KL_CASE(CL_INVALID_BUFFER_SIZE)
+        KL_CASE(CL_INVALID_MIP_LEVEL)
+        KL_CASE(CL_INVALID_GLOBAL_WORK_SIZE)
+        KL_CASE(CL_INVALID_PROPERTY)
+        KL_CASE(CL_INVALID_IMAGE_DESCRIPTOR)
+        KL_CASE(CL_INVALID_COMPILER_OPTIONS)
+        KL_CASE(CL_INVALID_LINKER_OPTIONS)
+        KL_CASE(CL_INVALID_DEVICE_PARTITION_COUNT)
+#undef KL_CASE
+    case -1001:
+        return "CL_PLATFORM_NOT_FOUND_KHR";
+    default:
+        return "CL error " + std::to_string(code);
+    }
+}
+
+Error clError(const cl::Error& error, const std::string& context) {
+    return Error("OpenCL: " + clErrorName(error.err()) + " from " + error.what() + " (" + context +
+                 ")");
+}
+
+} // namespace keylight

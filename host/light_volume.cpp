@@ -1,0 +1,114 @@
+#include "host/light_volume.h"
+
+#include "common/error.h"
+#include "host/cl_error.h"
+
+#include <cmath>
+
+namespace keylight {
+
+static cl_int4 unitAxis(int axis) {
+    cl_int4 v{{0, 0, 0, 0}};
+    v.s[axis] = 1;
+    return v;
+}
+
+SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
+                    const LightVolumeParams& lp, int transferSize) {
+    const double len = glm::length(light.direction);
+    if (!std::isfinite(len) || len == 0.0)
+        throw InputError("key light direction must be a finite non-zero vector");
+    const glm::dvec3 omega = light.direction / len;
+    SweepPlan plan;
+    plan.lightDims = lightGridDims(dataDims, lp.scale);
+    const glm::dvec3 extent = glm::dvec3(dataDims) * spacing;
+    const glm::dvec3 cell = extent / glm::dvec3(plan.lightDims);
+    const glm::dvec3 w = omega / cell; // index-space direction (M11)
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+        if (std::abs(w[i]) > std::abs(w[k]))
+            k = i;
+    plan.axisK = k;
+    plan.axisU = k == 0 ? 1 : 0;
+    plan.axisV = k == 2 ? 1 : 2;
+    plan.direction = w[k] >= 0.0 ? 1 : -1;
+    plan.firstSlice = plan.direction > 0 ? 0 : plan.lightDims[k] - 1;
+    plan.offset = {w[plan.axisU] / std::abs(w[k]), w[plan.axisV] / std::abs(w[k])};
+    const double delta0 = std::min(spacing.x, std::min(spacing.y, spacing.z));
+    plan.pathRatio = (cell[k] / std::abs(omega[k])) / delta0;
+
+    LightParams& p = plan.params;
+    p.dims = {{dataDims.x, dataDims.y, dataDims.z, transferSize}};
+    p.lightDims = {{plan.lightDims.x, plan.lightDims.y, plan.lightDims.z, 0}};
+    p.axisK = unitAxis(plan.axisK);
+    p.axisU = unitAxis(plan.axisU);
+    p.axisV = unitAxis(plan.axisV);
+    p.slice = {{plan.lightDims[plan.axisU], plan.lightDims[plan.axisV], 0, 0}};
+    p.cellToData = {
+        {float(cell.x / spacing.x), float(cell.y / spacing.y), float(cell.z / spacing.z), 0.0f}};
+    // M13 weights: softness blends the binomial 3x3 with a single centre tap.
+    const double b[3] = {1.0, 2.0, 1.0};
+    for (int tv = 0; tv < 3; ++tv) {
+        for (int tu = 0; tu < 3; ++tu) {
+            double weight = lp.softness * b[tu] * b[tv] / 16.0;
+            if (tu == 1 && tv == 1)
+                weight += 1.0 - lp.softness;
+            p.weights[tv].s[tu] = float(weight);
+        }
+        p.weights[tv].s[3] = 0.0f;
+    }
+    p.intensity = {
+        {float(light.intensity.x), float(light.intensity.y), float(light.intensity.z), 1.0f}};
+    p.offset = {
+        {float(plan.offset.x), float(plan.offset.y), float(plan.pathRatio), float(lp.chroma)}};
+    p.mix = {{float(lp.rdrsBeta), 0.0f, 0.0f, 0.0f}};
+    return plan;
+}
+
+LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10) : ctx_(ctx) {
+    std::string options = ctx.usesImages() ? "-DKL_USE_IMAGES" : "";
+    if (rdrs10)
+        options += " -DKL_RDRS10";
+    entry_ = ctx.programs().kernel("light_propagation.cl", "light_entry", options);
+    transmit_ = ctx.programs().kernel("light_propagation.cl", "light_transmit", options);
+    gather_ = ctx.programs().kernel("light_propagation.cl", "light_gather", options);
+}
+
+void LightPropagationKernels::sweep(const SweepPlan& plan, const cl::Memory& volume,
+                                    const cl::Buffer& transfer, cl::Buffer slices[2],
+                                    const cl::Buffer& product, const cl::Buffer& light) {
+    LightParams p = plan.params;
+    const int mu = p.slice.s[0], mv = p.slice.s[1];
+    const cl::NDRange local(8, 8);
+    p.slice.s[2] = plan.firstSlice;
+    withClErrors("light_entry arguments", [&] {
+        entry_.setArg(0, slices[0]);
+        entry_.setArg(1, light);
+        entry_.setArg(2, p);
+    });
+    ctx_.enqueue("light_entry", entry_, cl::NDRange(mu, mv), local);
+    const int count = plan.lightDims[plan.axisK];
+    int current = 0;
+    for (int s = 1; s < count; ++s) {
+        p.slice.s[3] = plan.firstSlice + (s - 1) * plan.direction;
+        p.slice.s[2] = plan.firstSlice + s * plan.direction;
+        withClErrors("light_transmit arguments", [&] {
+            transmit_.setArg(0, volume);
+            transmit_.setArg(1, transfer);
+            transmit_.setArg(2, slices[current]);
+            transmit_.setArg(3, product);
+            transmit_.setArg(4, p);
+        });
+        ctx_.enqueue("light_transmit", transmit_, cl::NDRange(mu + 2, mv + 2), local);
+        withClErrors("light_gather arguments", [&] {
+            gather_.setArg(0, product);
+            gather_.setArg(1, slices[1 - current]);
+            gather_.setArg(2, light);
+            gather_.setArg(3, p);
+        });
+        ctx_.enqueue("light_gather", gather_, cl::NDRange(mu, mv), local);
+        current = 1 - current;
+    }
+}
+
+} // namespace keylight

@@ -1,0 +1,122 @@
+#include "host/raycast.h"
+
+#include "common/error.h"
+#include "host/cl_error.h"
+
+#include <cmath>
+
+namespace keylight {
+
+static cl_float4 f4(glm::dvec3 v, double w = 0.0) {
+    return cl_float4{{float(v.x), float(v.y), float(v.z), float(w)}};
+}
+
+CameraFrame cameraFrame(const Camera& camera, glm::dvec3 extent) {
+    glm::dvec3 up, a, b;
+    switch (camera.up) {
+    case UpAxis::PosX:
+    case UpAxis::NegX:
+        up = {1, 0, 0};
+        a = {0, 1, 0};
+        b = {0, 0, 1};
+        break;
+    case UpAxis::PosY:
+    case UpAxis::NegY:
+        up = {0, 1, 0};
+        a = {0, 0, 1};
+        b = {1, 0, 0};
+        break;
+    default:
+        up = {0, 0, 1};
+        a = {1, 0, 0};
+        b = {0, 1, 0};
+        break;
+    }
+    if (camera.up == UpAxis::NegX || camera.up == UpAxis::NegY || camera.up == UpAxis::NegZ) {
+        up = -up;
+        b = -b;
+    }
+    const double az = glm::radians(camera.azimuthDeg), el = glm::radians(camera.elevationDeg);
+    CameraFrame f;
+    f.distance = camera.distance * 0.5 * glm::length(extent);
+    f.eye = f.distance *
+            (std::cos(el) * std::cos(az) * a + std::cos(el) * std::sin(az) * b + std::sin(el) * up);
+    f.forward = -f.eye / glm::length(f.eye);
+    const glm::dvec3 r = glm::cross(f.forward, up);
+    f.right = glm::length(r) < 1e-9 ? a : glm::normalize(r);
+    f.up = glm::cross(f.right, f.forward);
+    return f;
+}
+
+RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 lightDims,
+                                int transferSize, const RenderParams& rp) {
+    if (rp.width <= 0 || rp.height <= 0)
+        throw InputError("image size must be positive, got " + std::to_string(rp.width) + "x" +
+                         std::to_string(rp.height));
+    const glm::dvec3 extent = glm::dvec3(dims) * spacing;
+    const CameraFrame frame = cameraFrame(rp.camera, extent);
+    const double delta0 = std::min(spacing.x, std::min(spacing.y, spacing.z));
+    const double tanHalf = std::tan(glm::radians(rp.camera.fovDeg) * 0.5);
+    const glm::dvec3 lightCell = extent / glm::dvec3(lightDims);
+    const double dirLen = glm::length(rp.keyLight.direction);
+    const glm::dvec3 omega = dirLen > 0 ? rp.keyLight.direction / dirLen : glm::dvec3(0, 0, -1);
+
+    RaycastParams p{};
+    p.eye = f4(frame.eye);
+    p.forward = f4(frame.forward);
+    p.right = f4(frame.right);
+    p.up = f4(frame.up);
+    p.screen = {{float(tanHalf * rp.width / rp.height), float(tanHalf), float(frame.distance), 0}};
+    p.halfExtent = f4(extent * 0.5);
+    p.spacing = f4(spacing);
+    p.invSpacing = f4(1.0 / spacing);
+    p.lightCellScale = f4(spacing / lightCell);
+    p.keyDir = f4(omega);
+    p.fillPos = f4(rp.fill.position.value_or(frame.eye));
+    p.fill = {{float(rp.fill.ka), float(rp.fill.kd), float(rp.fill.ks), float(rp.fill.shininess)}};
+    p.background = f4(rp.background);
+    p.march = {{float(rp.stepScale * delta0), float(rp.stepScale), float(rp.earlyTermination),
+                float(1e-4 / delta0)}};
+    p.shading = {{float(rp.c), float(rp.phaseG), 0, 0}};
+    p.dims = {{dims.x, dims.y, dims.z, transferSize}};
+    p.lightDims = {{lightDims.x, lightDims.y, lightDims.z, 0}};
+    p.image = {{rp.width, rp.height, 0, 0}};
+    return p;
+}
+
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages) {
+    const Cues cues = cuesOf(mode);
+    std::string options;
+    if (cues.lightVolume)
+        options += " -DKL_CUE_GI";
+    if (cues.local)
+        options += " -DKL_CUE_L";
+    if (cues.object)
+        options += " -DKL_CUE_O";
+    if (orthographic)
+        options += " -DKL_ORTHO";
+    if (useImages)
+        options += " -DKL_USE_IMAGES";
+    return options;
+}
+
+RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic)
+    : ctx_(ctx),
+      kernel_(ctx.programs().kernel("raycast.cl", "raycast",
+                                    raycastOptions(mode, orthographic, ctx.usesImages()))) {}
+
+void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
+                               const cl::Memory& light, const cl::Buffer& transfer,
+                               const cl::Buffer& image, const RaycastParams& p) {
+    withClErrors("raycast arguments", [&] {
+        kernel_.setArg(0, volume);
+        kernel_.setArg(1, shape);
+        kernel_.setArg(2, light);
+        kernel_.setArg(3, transfer);
+        kernel_.setArg(4, image);
+        kernel_.setArg(5, p);
+    });
+    ctx_.enqueue("raycast", kernel_, cl::NDRange(p.image.s[0], p.image.s[1]), cl::NDRange(8, 8));
+}
+
+} // namespace keylight

@@ -1,0 +1,37 @@
+#pragma once
+// Host side of kernels/raycast.cl (M17-M23): the camera of docs/model.md and the kernel wrapper.
+#include "common/params.h"
+#include "host/device.h"
+#include "kernels/shared_types.clh"
+
+#include <glm/glm.hpp>
+
+namespace keylight {
+
+/// Camera basis of docs/model.md "Camera".
+struct CameraFrame {
+    glm::dvec3 eye, forward, right, up;
+    double distance; ///< D in world units
+};
+CameraFrame cameraFrame(const Camera& camera, glm::dvec3 extent);
+
+/// The kernel's parameter block for a frame.
+RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 lightDims,
+                                int transferSize, const RenderParams& params);
+
+/// Kernel build options for a mode and camera: the cues it uses, -DKL_ORTHO, -DKL_USE_IMAGES.
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages);
+
+class RaycastKernel {
+public:
+    RaycastKernel(ClContext& ctx, Mode mode, bool orthographic);
+    /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
+    void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
+                    const cl::Buffer& transfer, const cl::Buffer& image, const RaycastParams& p);
+
+private:
+    ClContext& ctx_;
+    cl::Kernel kernel_;
+};
+
+} // namespace keylight

@@ -1,0 +1,20 @@
+#pragma once
+// Host wrapper of kernels/shape_filter.cl (M6, M7).
+#include "host/device.h"
+
+#include <glm/glm.hpp>
+
+namespace keylight {
+
+class ShapeFilterKernel {
+public:
+    explicit ShapeFilterKernel(ClContext& ctx);
+    /// g = 27 f - sum of 26 neighbours over the n-voxel grid; both buffers n.x*n.y*n.z floats.
+    void operator()(const cl::Buffer& f, const cl::Buffer& g, glm::ivec3 n);
+
+private:
+    ClContext& ctx_;
+    cl::Kernel kernel_;
+};
+
+} // namespace keylight

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs keylight's build and run dependencies (Debian packages only) and builds it into build/.
+# Runs as root with no prompts; safe to run again (apt skips what is installed, the build is
+# incremental). KEYLIGHT_BUILD_DIR and KEYLIGHT_BUILD_TYPE change the defaults.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkgconf
+  clang-14                                        # offline syntax check of the .cl files
+  opencl-c-headers opencl-clhpp-headers ocl-icd-opencl-dev clinfo
+  pocl-opencl-icd                                 # OpenCL on the CPU where there is no GPU
+  libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+build_dir=${KEYLIGHT_BUILD_DIR:-build}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image"
+cmake --build "$build_dir" -j "$(nproc)"

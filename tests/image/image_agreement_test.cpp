@@ -1,0 +1,87 @@
+// Images from OpenCL against the reference renderer at identical parameters (METHOD.md E1):
+// every mode, on the built-in scene and on shared datasets, PSNR >= 60 dB on the float images
+// and a stated max abs bound.
+#include "common/scene.h"
+#include "compare/image_diff.h"
+#include "host/renderer.h"
+#include "reference/reference_renderer.h"
+#include "tests/image/agreement.h"
+#include "tests/support/cl_fixture.h"
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+
+using namespace keylight;
+
+namespace {
+
+// Float rounding of sample positions moves samples by ~1e-6 voxels; across a steep transfer
+// function edge that changes a pixel by far less than this. Measured values are printed.
+constexpr double kMinPsnr = 60.0;
+constexpr double kMaxAbs = 5e-4;
+
+void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p) {
+    Renderer renderer(test::testContext(), v, tf);
+    p.earlyTermination = 0.0; // the reference never terminates early (M21)
+    for (Mode mode : allModes()) {
+        p.mode = mode;
+        const Image gpu = renderer.render(p);
+        const Image ref = reference::render(v, renderer.transferTable(), p);
+        const DiffMetrics m = compareImages(gpu, ref);
+        std::printf("%-24s %-7s %s psnr %7.2f dB  max abs %.3g  mean abs %.3g\n", v.name.c_str(),
+                    modeName(mode), p.camera.orthographic ? "ortho" : "persp", m.psnr, m.maxAbs,
+                    m.meanAbs);
+        INFO(v.name << " " << modeName(mode) << ": psnr " << m.psnr << " max abs " << m.maxAbs);
+        CHECK(m.psnr >= kMinPsnr);
+        CHECK(m.maxAbs <= kMaxAbs);
+    }
+}
+
+std::string presetFor(const std::string& dataset) {
+    if (dataset.find("bonsai") != std::string::npos)
+        return "bonsai";
+    if (dataset.find("teapot") != std::string::npos)
+        return "teapot";
+    if (dataset.find("head") != std::string::npos)
+        return "ct-skin";
+    if (dataset.find("walnut") != std::string::npos)
+        return "ct-bone";
+    return "grey";
+}
+
+} // namespace
+
+TEST_CASE("built-in scene: every mode agrees with the reference", "[scene-agreement]") {
+    const Volume scene = makeBuiltinScene(64);
+    RenderParams p;
+    p.width = 96;
+    p.height = 80;
+    p.keyLight.direction = {-0.6, -0.3, -0.75};
+    compareModes(scene, builtinTransferFunction("scene"), p);
+    p.camera.orthographic = true;
+    p.camera.azimuthDeg = 200;
+    p.camera.elevationDeg = 35;
+    p.light.scale = 1.0;
+    p.c = 0.1;
+    p.phaseG = 0.3;
+    compareModes(scene, builtinTransferFunction("scene"), p);
+}
+
+TEST_CASE("shared dataset: every mode agrees with the reference", "[dataset-agreement]") {
+    const char* name = std::getenv("KEYLIGHT_TEST_DATASET");
+    REQUIRE(name != nullptr);
+    const std::string dataset = name;
+    // Decimate the large ones so the double-precision reference stays within seconds.
+    const Volume probe = test::loadDataset(dataset, 1);
+    const int largest = std::max(probe.dims.x, std::max(probe.dims.y, probe.dims.z));
+    const int stride = largest > 128 ? 4 : 1;
+    const Volume v = stride == 1 ? probe : test::loadDataset(dataset, stride);
+    RenderParams p;
+    p.width = 96;
+    p.height = 96;
+    p.keyLight.direction = {-0.5, -0.4, -0.77};
+    if (dataset.find("bonsai") != std::string::npos)
+        p.camera.up = UpAxis::PosY;
+    compareModes(v, builtinTransferFunction(presetFor(dataset)), p);
+}

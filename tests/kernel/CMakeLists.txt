@@ -1,0 +1,44 @@
+# Kernel tests: offline syntax check with clang, a build of every variant on the device, and one
+# small exact case per kernel. Each device test runs with both sampling paths.
+find_program(KEYLIGHT_CLANG NAMES clang-14 clang)
+set(variants
+  ""
+  "-DKL_USE_IMAGES"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_ORTHO -DKL_USE_IMAGES"
+  "-DKL_RDRS10"
+  "-DKL_RDRS10 -DKL_USE_IMAGES")
+foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
+  get_filename_component(name ${file} NAME)
+  if(NOT name MATCHES "\\.cl$")
+    continue()
+  endif()
+  set(i 0)
+  foreach(variant IN LISTS variants)
+    separate_arguments(defs UNIX_COMMAND "${variant}")
+    if(KEYLIGHT_CLANG)
+      add_test(NAME kernel_syntax_${name}_${i}
+        COMMAND ${KEYLIGHT_CLANG} -x cl -cl-std=CL1.2 -Xclang -finclude-default-header
+                -fsyntax-only -Werror -I ${PROJECT_SOURCE_DIR}/kernels ${defs} ${file})
+    else()
+      add_test(NAME kernel_syntax_${name}_${i} COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: clang not found")
+      set_tests_properties(kernel_syntax_${name}_${i} PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
+    endif()
+    set_tests_properties(kernel_syntax_${name}_${i} PROPERTIES LABELS "kernel;unit")
+    math(EXPR i "${i} + 1")
+  endforeach()
+endforeach()
+
+add_executable(kernel_tests
+  kernel_build_test.cpp
+  shape_filter_test.cpp
+  light_volume_test.cpp
+  raycast_test.cpp
+  recompute_test.cpp)
+target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_flags)
+foreach(sampling buffer image)
+  foreach(group build shape light raycast recompute)
+    keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
+      ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=${sampling}")
+  endforeach()
+endforeach()

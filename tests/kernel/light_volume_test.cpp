@@ -1,0 +1,211 @@
+// light_propagation.cl against the light-volume invariants of M16.
+#include "host/light_volume.h"
+#include "host/renderer.h"
+#include "tests/support/cl_fixture.h"
+#include "tests/support/volumes.h"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+
+using namespace keylight;
+using test::constantTf;
+using test::rampTf;
+using test::volumeFrom;
+
+namespace {
+
+RenderParams lightParams(glm::dvec3 direction, double scale = 1.0, double softness = 1.0,
+                         double chroma = 0.5, Mode mode = Mode::GI) {
+    RenderParams p;
+    p.mode = mode;
+    p.keyLight.direction = direction;
+    p.light.scale = scale;
+    p.light.softness = softness;
+    p.light.chroma = chroma;
+    return p;
+}
+
+std::size_t cellIndex(glm::ivec3 m, int x, int y, int z) {
+    return (std::size_t(z) * m.y + y) * m.x + x;
+}
+
+} // namespace
+
+TEST_CASE("an empty volume lets the full key light through", "[light]") {
+    const Volume v = volumeFrom({9, 7, 5}, {1, 1, 1}, [](int, int, int) { return 0.0f; });
+    Renderer renderer(test::testContext(), v, rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 1.0));
+    for (Mode mode : {Mode::GI, Mode::RDRS10})
+        for (glm::dvec3 dir :
+             {glm::dvec3(1, 0, 0), glm::dvec3(-0.3, 0.8, 0.2), glm::dvec3(0, 0, -1)}) {
+            const auto L = renderer.lightVolume(lightParams(dir, 1.0, 1.0, 0.5, mode));
+            for (const auto& l : L)
+                REQUIRE(l == glm::vec3(1.0f));
+        }
+}
+
+// M16 says the slice maximum never rises along the sweep. With M12's border (light from outside the
+// box is I) that holds only where a cell's taps stay inside the slice: a cell at the lateral edge
+// blurs in unattenuated light from outside. So the test checks the local form, which implies the
+// M16 statement away from the border: each cell is at most the largest value its taps read in the
+// previous slice (I for a tap outside it). The literal form is checked for hard axis-aligned light.
+TEST_CASE("light stays in [0, I] and never exceeds what its taps read", "[light]") {
+    const Volume v = test::randomVolume({12, 10, 9}, {1, 1.5, 0.8}, 7);
+    Renderer renderer(test::testContext(), v, rampTf({1, 0.5, 0.2}, {0.2, 0.9, 1}, 0.0, 0.6));
+    const std::vector<glm::dvec3> dirs = {{1, 0, 0},        {-1, 0, 0}, {0, 1, 0},
+                                          {0, 0, -1},       {1, 1, 1},  {-0.4, 0.7, -0.2},
+                                          {0.1, -0.2, 0.95}};
+    for (Mode mode : {Mode::GI, Mode::RDRS10})
+        for (const auto& dir : dirs)
+            for (double scale : {1.0, 0.5}) {
+                const RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                const auto L = renderer.lightVolume(p);
+                const SweepPlan plan = planSweep(v.dims, v.spacing, p.keyLight, p.light, 1024);
+                const glm::ivec3 m = plan.lightDims;
+                const int mu = m[plan.axisU], mv = m[plan.axisV];
+                INFO("direction " << dir.x << "," << dir.y << "," << dir.z << " scale " << scale
+                                  << " " << modeName(mode));
+                auto at = [&](int k, int a, int b) {
+                    glm::ivec3 c;
+                    c[plan.axisK] = k;
+                    c[plan.axisU] = a;
+                    c[plan.axisV] = b;
+                    return L[cellIndex(m, c.x, c.y, c.z)];
+                };
+                for (int s = 0; s < m[plan.axisK]; ++s) {
+                    const int k = plan.firstSlice + s * plan.direction;
+                    for (int b = 0; b < mv; ++b)
+                        for (int a = 0; a < mu; ++a) {
+                            const glm::vec3 l = at(k, a, b);
+                            float bound = 1.0f;
+                            if (s > 0) {
+                                bound = 0.0f;
+                                const int a0 = int(std::floor(a - plan.offset.x)) - 1;
+                                const int b0 = int(std::floor(b - plan.offset.y)) - 1;
+                                for (int bb = b0; bb <= b0 + 3; ++bb)
+                                    for (int aa = a0; aa <= a0 + 3; ++aa) {
+                                        const bool inside =
+                                            aa >= 0 && aa < mu && bb >= 0 && bb < mv;
+                                        const glm::vec3 r = inside ? at(k - plan.direction, aa, bb)
+                                                                   : glm::vec3(1.0f);
+                                        bound = std::max({bound, r.x, r.y, r.z});
+                                    }
+                            }
+                            for (int ch = 0; ch < 3; ++ch) {
+                                REQUIRE(l[ch] >= 0.0f);
+                                REQUIRE(l[ch] <= bound + 1e-6f);
+                            }
+                        }
+                }
+            }
+}
+
+TEST_CASE("hard axis-aligned light: the slice maximum never rises along the sweep", "[light]") {
+    const Volume v = test::randomVolume({12, 10, 9}, {1, 1, 1}, 8);
+    Renderer renderer(test::testContext(), v, rampTf({1, 0.5, 0.2}, {0.2, 0.9, 1}, 0.0, 0.6));
+    const auto L = renderer.lightVolume(lightParams({0, -1, 0}, 1.0, 0.0));
+    float previous = 1.0f;
+    for (int y = 9; y >= 0; --y) {
+        float sliceMax = 0.0f;
+        for (int z = 0; z < 9; ++z)
+            for (int x = 0; x < 12; ++x)
+                sliceMax = std::max(sliceMax, L[cellIndex(v.dims, x, y, z)].x);
+        REQUIRE(sliceMax <= previous);
+        previous = sliceMax;
+    }
+    CHECK(previous < 0.5f);
+}
+
+TEST_CASE("hard light in a homogeneous medium decays as (1 - alpha')^cells", "[light]") {
+    const double alpha = 0.1;
+    const Volume v = volumeFrom({16, 8, 6}, {1, 1, 1}, [](int, int, int) { return 0.5f; });
+    Renderer renderer(test::testContext(), v, constantTf({1, 1, 1}, alpha));
+    SECTION("along an axis, at every cell") {
+        const auto L = renderer.lightVolume(lightParams({1, 0, 0}, 1.0, 0.0));
+        for (int z = 0; z < 6; ++z)
+            for (int y = 0; y < 8; ++y)
+                for (int x = 0; x < 16; ++x)
+                    REQUIRE(L[cellIndex(v.dims, x, y, z)].x ==
+                            Approx(std::pow(1 - alpha, x)).epsilon(1e-5));
+    }
+    SECTION("obliquely, where no light from the border has arrived") {
+        // omega = (1, 0.5, 0)/|.|: path per slice 1/|omega_x| voxels, offset 0.5 cells per slice.
+        const glm::dvec3 dir(1, 0.5, 0);
+        const double pathPerSlice = glm::length(dir) / dir.x;
+        const auto L = renderer.lightVolume(lightParams(dir, 1.0, 0.0));
+        int checked = 0;
+        for (int x = 0; x < 16; ++x)
+            for (int y = 0; y < 8; ++y)
+                if (y >= x - 1) { // taps reach back one cell per slice; slice 0 is all I
+                    const double expected = std::exp(x * pathPerSlice * std::log(1 - alpha));
+                    REQUIRE(L[cellIndex(v.dims, x, y, 3)].x == Approx(expected).epsilon(1e-5));
+                    ++checked;
+                }
+        CHECK(checked > 20);
+    }
+    SECTION("coarser light grids give the same exp(-sigma d) at their cell centres") {
+        for (double scale : {0.5, 0.25}) {
+            const auto L = renderer.lightVolume(lightParams({1, 0, 0}, scale, 0.0));
+            const glm::ivec3 m = lightGridDims(v.dims, scale);
+            const double cell = 16.0 / m.x;
+            for (int x = 0; x < m.x; ++x)
+                REQUIRE(L[cellIndex(m, x, 0, 0)].x ==
+                        Approx(std::pow(1 - alpha, x * cell)).epsilon(1e-5));
+        }
+    }
+}
+
+TEST_CASE("chroma 0 gives grey light; chroma tints it towards the material", "[light]") {
+    const Volume v = volumeFrom({10, 6, 6}, {1, 1, 1}, [](int, int, int) { return 0.5f; });
+    Renderer renderer(test::testContext(), v, constantTf({1.0, 0.5, 0.0}, 0.2));
+    const auto grey = renderer.lightVolume(lightParams({1, 0, 0}, 1.0, 1.0, 0.0));
+    for (const auto& l : grey) {
+        REQUIRE(l.y == Approx(l.x).epsilon(1e-6));
+        REQUIRE(l.z == Approx(l.x).epsilon(1e-6));
+    }
+    const auto tinted = renderer.lightVolume(lightParams({1, 0, 0}, 1.0, 1.0, 1.0));
+    const glm::vec3 last = tinted[cellIndex(v.dims, 9, 3, 3)];
+    CHECK(last.x > last.y);
+    CHECK(last.y > last.z);
+    // Never lighter than grey light (M14: the exponent is at least 1).
+    CHECK(last.x <= grey[cellIndex(v.dims, 9, 3, 3)].x + 1e-6f);
+}
+
+TEST_CASE("transposing volume and light transposes the light volume", "[light]") {
+    const Volume v = test::blobVolume({12, 9, 7}, {1, 1, 1}, 3);
+    const Volume t =
+        volumeFrom({9, 12, 7}, {1, 1, 1}, [&](int x, int y, int z) { return v.at(y, x, z); });
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.7);
+    Renderer a(test::testContext(), v, tf), b(test::testContext(), t, tf);
+    for (glm::dvec3 dir : {glm::dvec3(0.9, 0.3, -0.2), glm::dvec3(-0.2, 0.3, 0.9)}) {
+        const auto La = a.lightVolume(lightParams(dir));
+        const auto Lb = b.lightVolume(lightParams({dir.y, dir.x, dir.z}));
+        for (int z = 0; z < 7; ++z)
+            for (int y = 0; y < 9; ++y)
+                for (int x = 0; x < 12; ++x)
+                    for (int ch = 0; ch < 3; ++ch)
+                        REQUIRE(La[cellIndex({12, 9, 7}, x, y, z)][ch] ==
+                                Approx(Lb[cellIndex({9, 12, 7}, y, x, z)][ch]).margin(1e-5));
+    }
+}
+
+TEST_CASE("at a direction exactly between two axes both sweep axes nearly agree", "[light]") {
+    const Volume v = test::blobVolume({24, 24, 16}, {1, 1, 1}, 11);
+    Renderer renderer(test::testContext(), v, rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 0.3));
+    const glm::dvec3 tie(1, 1, 0.3);
+    const glm::dvec3 towardsY(1, 1 + 1e-9, 0.3);
+    REQUIRE(planSweep(v.dims, v.spacing, {tie}, {}, 1024).axisK == 0);
+    REQUIRE(planSweep(v.dims, v.spacing, {towardsY}, {}, 1024).axisK == 1);
+    const auto La = renderer.lightVolume(lightParams(tie));
+    const auto Lb = renderer.lightVolume(lightParams(towardsY));
+    double maxDiff = 0, meanDiff = 0;
+    for (std::size_t i = 0; i < La.size(); ++i) {
+        const double d = std::abs(double(La[i].x) - double(Lb[i].x));
+        maxDiff = std::max(maxDiff, d);
+        meanDiff += d / double(La.size());
+    }
+    WARN("45-degree axis switch: max |dL| " << maxDiff << ", mean " << meanDiff);
+    // The two sweeps blur along different lateral axes, so they are not identical; they must
+    // still describe the same shadow.
+    CHECK(meanDiff < 0.02);
+    CHECK(maxDiff < 0.15);
+}

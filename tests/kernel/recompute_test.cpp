@@ -1,0 +1,135 @@
+// METHOD.md "what is recomputed when": each change enqueues exactly the kernels the table says.
+#include "host/renderer.h"
+#include "tests/support/cl_fixture.h"
+#include "tests/support/volumes.h"
+
+#include <catch2/catch.hpp>
+
+using namespace keylight;
+
+namespace {
+
+struct Counts {
+    std::uint64_t shape, entry, transmit, gather, raycast, uploads;
+    bool operator==(const Counts& o) const {
+        return shape == o.shape && entry == o.entry && transmit == o.transmit &&
+               gather == o.gather && raycast == o.raycast && uploads == o.uploads;
+    }
+};
+
+std::ostream& operator<<(std::ostream& os, const Counts& c) {
+    return os << "{shape " << c.shape << ", entry " << c.entry << ", transmit " << c.transmit
+              << ", gather " << c.gather << ", raycast " << c.raycast << ", uploads " << c.uploads
+              << "}";
+}
+
+Counts counts(ClContext& ctx) {
+    return {ctx.enqueues("shape_filter"),   ctx.enqueues("light_entry"),
+            ctx.enqueues("light_transmit"), ctx.enqueues("light_gather"),
+            ctx.enqueues("raycast"),        ctx.uploads()};
+}
+
+} // namespace
+
+TEST_CASE("each change recomputes only what the table says", "[recompute]") {
+    auto ctx = test::testContext();
+    const Volume v = test::blobVolume({20, 16, 12}, {1, 1, 1}, 5);
+    Renderer renderer(ctx, v, test::rampTf({1, 1, 1}, {1, 0.5, 0.2}, 0.0, 0.5));
+    ctx->resetStats();
+    RenderParams p;
+    p.width = 16;
+    p.height = 16;
+    p.mode = Mode::GI_L_O;
+    p.keyLight.direction = {1, 0.2, 0.1}; // sweeps along x: 19 slices after the entry slice
+    const std::uint64_t slices = 20 * 1 - 1;
+    p.light.scale = 1.0;
+
+    auto expectDelta = [&](const char* what, Counts before, Counts delta) {
+        const Counts after = counts(*ctx);
+        const Counts got{after.shape - before.shape,       after.entry - before.entry,
+                         after.transmit - before.transmit, after.gather - before.gather,
+                         after.raycast - before.raycast,   after.uploads - before.uploads};
+        INFO(what);
+        CHECK(got == delta);
+    };
+
+    Counts c = counts(*ctx);
+    renderer.render(p);
+    expectDelta("first frame: everything", c, {1, 1, slices, slices, 1, 0});
+
+    c = counts(*ctx);
+    p.camera.azimuthDeg += 25;
+    p.camera.elevationDeg -= 10;
+    p.camera.distance = 2.5;
+    renderer.render(p);
+    expectDelta("camera move: ray cast only", c, {0, 0, 0, 0, 1, 0});
+
+    c = counts(*ctx);
+    p.c = 0.1;
+    p.fill.kd = 0.9;
+    p.fill.position = glm::dvec3(5, 5, 5);
+    p.width = 24;
+    renderer.render(p);
+    expectDelta("c, fill light, image size: ray cast only", c, {0, 0, 0, 0, 1, 0});
+
+    c = counts(*ctx);
+    p.mode = Mode::GI_L;
+    renderer.render(p);
+    p.mode = Mode::GI_O;
+    renderer.render(p);
+    expectDelta("mode among GI modes: ray cast only", c, {0, 0, 0, 0, 2, 0});
+
+    c = counts(*ctx);
+    p.keyLight.direction = {1, -0.3, 0.2};
+    renderer.render(p);
+    expectDelta("key light move: light sweep and ray cast", c, {0, 1, slices, slices, 1, 0});
+
+    c = counts(*ctx);
+    p.light.softness = 0.5;
+    renderer.render(p);
+    p.light.chroma = 0.1;
+    renderer.render(p);
+    expectDelta("softness, chroma: light sweep and ray cast", c,
+                {0, 2, 2 * slices, 2 * slices, 2, 0});
+
+    c = counts(*ctx);
+    renderer.setTransferFunction(test::rampTf({1, 1, 1}, {0.2, 0.5, 1}, 0.0, 0.8));
+    renderer.render(p);
+    expectDelta("transfer function: upload, light sweep and ray cast", c,
+                {0, 1, slices, slices, 1, 1});
+
+    c = counts(*ctx);
+    p.light.scale = 0.5; // 10 slices along x
+    renderer.render(p);
+    expectDelta("light scale: light sweep and ray cast", c, {0, 1, 9, 9, 1, 0});
+
+    c = counts(*ctx);
+    p.mode = Mode::Local;
+    renderer.render(p);
+    expectDelta("LOCAL uses neither volume", c, {0, 0, 0, 0, 1, 0});
+
+    c = counts(*ctx);
+    p.mode = Mode::GI;
+    renderer.render(p);
+    expectDelta("back to GI: the light volume is still valid", c, {0, 0, 0, 0, 1, 0});
+}
+
+TEST_CASE("a mode without a cue never computes its volume", "[recompute]") {
+    auto ctx = test::testContext();
+    const Volume v = test::blobVolume({10, 10, 10}, {1, 1, 1}, 9);
+    Renderer renderer(ctx, v, test::rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 0.5));
+    ctx->resetStats();
+    RenderParams p;
+    p.width = p.height = 8;
+    for (Mode mode : {Mode::GI, Mode::GI_L, Mode::Local, Mode::RDRS10}) {
+        p.mode = mode;
+        renderer.render(p);
+    }
+    CHECK(ctx->enqueues("shape_filter") == 0);
+    p.mode = Mode::Local;
+    Renderer local(ctx, v, test::rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 0.5));
+    ctx->resetStats();
+    local.render(p);
+    CHECK(ctx->enqueues("light_entry") == 0);
+    CHECK(ctx->enqueues("shape_filter") == 0);
+}
