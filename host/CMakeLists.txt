@@ -1,6 +1,7 @@
 # The OpenCL backend: devices, programs, the three kernels' wrappers and the Renderer.
 add_library(keylight_host STATIC
   cl_error.cpp
+  empty_space.cpp
   device.cpp
   program_cache.cpp
   shape_volume.cpp

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "host/cl_error.h"
+#include "host/empty_space.h"
 
 #include <cmath>
 
@@ -65,19 +66,24 @@ SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& lig
     return plan;
 }
 
-LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10) : ctx_(ctx) {
+LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty)
+    : ctx_(ctx) {
     std::string options = ctx.usesImages() ? "-DKL_USE_IMAGES" : "";
     if (rdrs10)
         options += " -DKL_RDRS10";
+    if (skipEmpty)
+        options += " -DKL_SKIP_EMPTY";
     entry_ = ctx.programs().kernel("light_propagation.cl", "light_entry", options);
     transmit_ = ctx.programs().kernel("light_propagation.cl", "light_transmit", options);
     gather_ = ctx.programs().kernel("light_propagation.cl", "light_gather", options);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, const cl::Memory& volume,
-                                    const cl::Buffer& transfer, cl::Buffer slices[2],
+                                    const cl::Buffer& transfer, const cl::Buffer& occupancy,
+                                    glm::ivec3 bricks, cl::Buffer slices[2],
                                     const cl::Buffer& product, const cl::Buffer& light) {
     LightParams p = plan.params;
+    p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
     const cl::NDRange local(8, 8);
     p.slice.s[2] = plan.firstSlice;
@@ -95,9 +101,10 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, const cl::Memory& vol
         withClErrors("light_transmit arguments", [&] {
             transmit_.setArg(0, volume);
             transmit_.setArg(1, transfer);
-            transmit_.setArg(2, slices[current]);
-            transmit_.setArg(3, product);
-            transmit_.setArg(4, p);
+            transmit_.setArg(2, occupancy);
+            transmit_.setArg(3, slices[current]);
+            transmit_.setArg(4, product);
+            transmit_.setArg(5, p);
         });
         ctx_.enqueue("light_transmit", transmit_, cl::NDRange(mu + 2, mv + 2), local);
         withClErrors("light_gather arguments", [&] {

@@ -25,11 +25,13 @@ SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& lig
 
 class LightPropagationKernels {
 public:
-    LightPropagationKernels(ClContext& ctx, bool rdrs10);
+    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty);
     /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). slices: two buffers of at least
     /// m_u*m_v float4; product: at least (m_u+2)*(m_v+2) float4.
+    /// occupancy: one byte per brick (empty-space skipping), bricks its size.
     void sweep(const SweepPlan& plan, const cl::Memory& volume, const cl::Buffer& transfer,
-               cl::Buffer slices[2], const cl::Buffer& product, const cl::Buffer& light);
+               const cl::Buffer& occupancy, glm::ivec3 bricks, cl::Buffer slices[2],
+               const cl::Buffer& product, const cl::Buffer& light);
 
 private:
     ClContext& ctx_;

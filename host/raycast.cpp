@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "host/cl_error.h"
+#include "host/empty_space.h"
 
 #include <cmath>
 
@@ -84,7 +85,15 @@ RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 
     return p;
 }
 
-std::string raycastOptions(Mode mode, bool orthographic, bool useImages) {
+void setVisibleBounds(RaycastParams& p, glm::ivec3 bricks, glm::ivec3 voxelLo, glm::ivec3 voxelHi,
+                      bool any, glm::dvec3 spacing, glm::ivec3 dims) {
+    const glm::dvec3 half = glm::dvec3(dims) * spacing * 0.5;
+    p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
+    p.visibleLo = f4(glm::dvec3(voxelLo) * spacing - half, any ? 1.0 : 0.0);
+    p.visibleHi = f4(glm::dvec3(voxelHi) * spacing - half);
+}
+
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty) {
     const Cues cues = cuesOf(mode);
     std::string options;
     if (cues.lightVolume)
@@ -97,24 +106,28 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages) {
         options += " -DKL_ORTHO";
     if (useImages)
         options += " -DKL_USE_IMAGES";
+    if (skipEmpty)
+        options += " -DKL_SKIP_EMPTY";
     return options;
 }
 
-RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic)
-    : ctx_(ctx),
-      kernel_(ctx.programs().kernel("raycast.cl", "raycast",
-                                    raycastOptions(mode, orthographic, ctx.usesImages()))) {}
+RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty)
+    : ctx_(ctx), kernel_(ctx.programs().kernel(
+                     "raycast.cl", "raycast",
+                     raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty))) {}
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
                                const cl::Memory& light, const cl::Buffer& transfer,
-                               const cl::Buffer& image, const RaycastParams& p) {
+                               const cl::Buffer& occupancy, const cl::Buffer& image,
+                               const RaycastParams& p) {
     withClErrors("raycast arguments", [&] {
         kernel_.setArg(0, volume);
         kernel_.setArg(1, shape);
         kernel_.setArg(2, light);
         kernel_.setArg(3, transfer);
-        kernel_.setArg(4, image);
-        kernel_.setArg(5, p);
+        kernel_.setArg(4, occupancy);
+        kernel_.setArg(5, image);
+        kernel_.setArg(6, p);
     });
     ctx_.enqueue("raycast", kernel_, cl::NDRange(p.image.s[0], p.image.s[1]), cl::NDRange(8, 8));
 }

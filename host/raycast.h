@@ -18,16 +18,20 @@ CameraFrame cameraFrame(const Camera& camera, glm::dvec3 extent);
 /// The kernel's parameter block for a frame.
 RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 lightDims,
                                 int transferSize, const RenderParams& params);
+/// Adds the occupancy grid's size and the tight box of its visible bricks (KL_SKIP_EMPTY).
+void setVisibleBounds(RaycastParams& p, glm::ivec3 bricks, glm::ivec3 voxelLo, glm::ivec3 voxelHi,
+                      bool any, glm::dvec3 spacing, glm::ivec3 dims);
 
 /// Kernel build options for a mode and camera: the cues it uses, -DKL_ORTHO, -DKL_USE_IMAGES.
-std::string raycastOptions(Mode mode, bool orthographic, bool useImages);
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty);
 
 class RaycastKernel {
 public:
-    RaycastKernel(ClContext& ctx, Mode mode, bool orthographic);
+    RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty);
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
-                    const cl::Buffer& transfer, const cl::Buffer& image, const RaycastParams& p);
+                    const cl::Buffer& transfer, const cl::Buffer& occupancy,
+                    const cl::Buffer& image, const RaycastParams& p);
 
 private:
     ClContext& ctx_;

@@ -37,6 +37,8 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         });
     }
     transferBuffer_ = allocate(sizeof(cl_float4) * kTransferTableSize, "the transfer function");
+    minMax_ = buildMinMaxGrid(volume);
+    occupancyBuffer_ = allocate(minMax_.minMax.size(), "the occupancy grid");
     setTransferFunction(tf);
 }
 
@@ -73,6 +75,12 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
                                          table_.size() * sizeof(glm::vec4), table_.data());
     });
     ctx_->countUpload(table_.size() * sizeof(glm::vec4));
+    occupancy_ = classify(minMax_, table_, dims_);
+    withClErrors("uploading the occupancy grid", [&] {
+        ctx_->queue().enqueueWriteBuffer(occupancyBuffer_, CL_TRUE, 0, occupancy_.visible.size(),
+                                         occupancy_.visible.data());
+    });
+    ctx_->countUpload(occupancy_.visible.size());
     ++transferVersion_;
 }
 
@@ -117,12 +125,13 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         productBuffer_ = allocate(maxSlice * sizeof(cl_float4), "the light product slice");
         lightDims_ = m;
     }
-    auto& kernels = lightKernels_[rdrs10];
+    auto& kernels = lightKernels_[{rdrs10, skipEmpty_}];
     if (!kernels)
-        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10);
+        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_);
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
-    kernels->sweep(plan, volume, transferBuffer_, sliceBuffers_, productBuffer_, lightBuffer_);
+    kernels->sweep(plan, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims, sliceBuffers_,
+                   productBuffer_, lightBuffer_);
     if (ctx_->usesImages())
         lightImage_ = imageFromBuffer(lightBuffer_, lightDims_, true, "the light volume");
     lightKey_ = key;
@@ -136,15 +145,17 @@ Image Renderer::render(const RenderParams& params) {
         ensureLight(params, cues.rdrs10);
     if (cues.object)
         ensureShape();
-    const RaycastParams rp =
+    RaycastParams rp =
         makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize, params);
+    setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
+                     spacing_, dims_);
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);
     if (bytes != imageBytes_) {
         imageBuffer_ = allocate(bytes, "the image");
         imageBytes_ = bytes;
     }
     // Kernels are built once per option set by the program cache; the wrapper is cheap.
-    RaycastKernel raycast(*ctx_, params.mode, params.camera.orthographic);
+    RaycastKernel raycast(*ctx_, params.mode, params.camera.orthographic, skipEmpty_);
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);
@@ -156,7 +167,7 @@ Image Renderer::render(const RenderParams& params) {
     const cl::Memory& light = !cues.lightVolume ? dummy
                               : images          ? static_cast<const cl::Memory&>(lightImage_)
                                                 : static_cast<const cl::Memory&>(lightBuffer_);
-    raycast(volume, shape, light, transferBuffer_, imageBuffer_, rp);
+    raycast(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp);
 
     std::vector<cl_float4> pixels(std::size_t(params.width) * params.height);
     withClErrors("reading the image", [&] {

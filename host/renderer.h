@@ -6,6 +6,7 @@
 #include "common/transfer_function.h"
 #include "common/volume.h"
 #include "host/device.h"
+#include "host/empty_space.h"
 #include "host/light_volume.h"
 
 #include <glm/glm.hpp>
@@ -26,6 +27,12 @@ public:
     void setTransferFunction(const TransferFunction& tf);
     /// Renders a frame; only stale state is recomputed (METHOD.md table).
     Image render(const RenderParams& params);
+    /// Empty-space skipping (on by default): leaps over bricks that are transparent under the
+    /// transfer function in the ray cast and the light sweep; the image does not change.
+    void setEmptySpaceSkipping(bool enabled) { skipEmpty_ = enabled; }
+    bool emptySpaceSkipping() const { return skipEmpty_; }
+    /// The current brick classification (for tests and the benchmark).
+    const Occupancy& occupancy() const { return occupancy_; }
 
     /// Kernel counts and times, transfers (tests check the recompute table with these).
     ClContext& context() { return *ctx_; }
@@ -67,7 +74,11 @@ private:
     std::optional<LightKey> lightKey_;
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
-    std::map<bool, std::unique_ptr<LightPropagationKernels>> lightKernels_;
+    std::map<std::pair<bool, bool>, std::unique_ptr<LightPropagationKernels>> lightKernels_;
+    MinMaxGrid minMax_;
+    Occupancy occupancy_;
+    cl::Buffer occupancyBuffer_;
+    bool skipEmpty_ = true;
 };
 
 } // namespace keylight

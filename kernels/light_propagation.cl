@@ -6,7 +6,8 @@
 //  light_gather: L_K(a, b) = sum_t w_t P(a + t_u, b + t_v), written to the next slice and the volume.
 // Slice buffers: m_u * m_v float4, u fastest: rgb = scattered light S, w = RDRS10 direct factor d.
 // Light volume: m.x * m.y * m.z float4 (rgb = L), x fastest.
-// Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the data from an image.
+// Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the data from an image;
+// KL_SKIP_EMPTY skips sampling in bricks the occupancy grid marks empty.
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
@@ -43,8 +44,8 @@ inline float4 kl_slice_bilinear(__global const float4* slice, const LightParams*
 }
 
 __kernel void light_transmit(KL_SCALAR_GRID volume, __global const float4* transfer,
-                             __global const float4* prev, __global float4* product,
-                             LightParams p) {
+                             __global const uchar* occupancy, __global const float4* prev,
+                             __global float4* product, LightParams p) {
     const int ea = get_global_id(0), eb = get_global_id(1);
     const int ew = p.slice.x + 2;
     if (ea >= ew || eb >= p.slice.y + 2)
@@ -57,7 +58,12 @@ __kernel void light_transmit(KL_SCALAR_GRID volume, __global const float4* trans
                          (float)p.slice.w * convert_float3(p.axisK.xyz);
     const float3 u = (index + 0.5f) * p.cellToData.xyz;
     float4 tf = (float4)(0.0f);
-    if (kl_inside(p.dims.xyz, u))
+    bool visible = kl_inside(p.dims.xyz, u);
+#ifdef KL_SKIP_EMPTY
+    // An empty brick gives alpha = 0 exactly, hence tau = 1: same numbers, no sampling.
+    visible = visible && kl_brick_visible(occupancy, p.bricks, kl_brick_of(p.bricks, u));
+#endif
+    if (visible)
         tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, p.dims.xyz, u));
     const float logT = kl_log_transmittance(tf.w, p.offset.z);
     // M14: channels the material lacks are absorbed more; exponent >= 1, so never lighter.

@@ -3,7 +3,8 @@
 //   transfer: table of p.dims.w float4 entries; image: width * height float4, row 0 at the top.
 // Options (each cue is compiled out when its mode does not use it, never multiplied by 1):
 //   KL_CUE_GI (light volume), KL_CUE_L (fill light, needs the gradient), KL_CUE_O (shape factor),
-//   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers).
+//   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers),
+//   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image).
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
@@ -33,8 +34,16 @@ inline float kl_fill_light(KL_SCALAR_GRID volume, const RaycastParams* p, float3
 }
 #endif
 
+// Ray parameter where the ray leaves the box [lo, hi].
+inline float kl_exit(float3 origin, float3 inv, float3 lo, float3 hi) {
+    const float3 ta = (lo - origin) * inv, tb = (hi - origin) * inv;
+    const float3 tmax = fmax(ta, tb);
+    return fmin(fmin(tmax.x, tmax.y), tmax.z);
+}
+
 __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID light,
-                      __global const float4* transfer, __global float4* image, RaycastParams p) {
+                      __global const float4* transfer, __global const uchar* occupancy,
+                      __global float4* image, RaycastParams p) {
     const int px = get_global_id(0), py = get_global_id(1);
     if (px >= p.image.x || py >= p.image.y)
         return;
@@ -64,12 +73,38 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID 
     const float phase = (1.0f - g * g) / pow(1.0f + g * g - 2.0f * g * cosTheta, 1.5f);
 #endif
     const float step = p.march.x;
-    for (float k = 0.5f;; k += 1.0f) {
-        const float t = t0 + k * step;
-        if (!(t < t1))
+    // Samples sit at t0 + (i + 0.5) step whatever is skipped, so skipping never moves a sample.
+    int i = 0;
+    float tEnd = t1;
+#ifdef KL_SKIP_EMPTY
+    {
+        // Start and stop at the tight box of the visible bricks.
+        const float3 va = (p.visibleLo.xyz - origin) * inv, vb = (p.visibleHi.xyz - origin) * inv;
+        const float3 vmin = fmin(va, vb), vmax = fmax(va, vb);
+        const float vt0 = fmax(fmax(vmin.x, vmin.y), vmin.z);
+        tEnd = fmin(t1, fmin(fmin(vmax.x, vmax.y), vmax.z));
+        if (p.visibleLo.w == 0.0f) // nothing visible at all
+            tEnd = t0;
+        i = max(0, (int)ceil((vt0 - t0) / step - 0.5f));
+    }
+    const float3 brickSize = (float)p.bricks.w * p.spacing.xyz;
+#endif
+    for (;; ++i) {
+        const float t = t0 + ((float)i + 0.5f) * step;
+        if (!(t < tEnd))
             break;
         const float3 pos = origin + t * dir;
         const float3 u = (pos + p.halfExtent.xyz) * p.invSpacing.xyz;
+#ifdef KL_SKIP_EMPTY
+        const int3 b = kl_brick_of(p.bricks, u);
+        if (!kl_brick_visible(occupancy, p.bricks, b)) {
+            // Leap to the first sample past this brick (at least one sample on).
+            const float3 lo = convert_float3(b) * brickSize - p.halfExtent.xyz;
+            const float tExit = kl_exit(origin, inv, lo, lo + brickSize);
+            i = max(i, (int)ceil((tExit - t0) / step - 0.5f) - 1);
+            continue;
+        }
+#endif
         const float4 tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, n, u));
         if (tf.w <= 0.0f) // transparent: adds nothing, skip the shading (docs/model.md)
             continue;

@@ -34,10 +34,11 @@ add_executable(kernel_tests
   shape_filter_test.cpp
   light_volume_test.cpp
   raycast_test.cpp
-  recompute_test.cpp)
+  recompute_test.cpp
+  empty_space_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_flags)
 foreach(sampling buffer image)
-  foreach(group build shape light raycast recompute)
+  foreach(group build shape light raycast recompute skip)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()

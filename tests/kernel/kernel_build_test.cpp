@@ -17,10 +17,11 @@ TEST_CASE("every kernel variant builds on the device", "[build]") {
                                                "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O",
                                                "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_ORTHO",
                                                "-DKL_RDRS10"};
-    int built = 0;
+    int built = 0, files = 0;
     for (const auto& [name, source] : embeddedKernelSources()) {
         if (name.size() < 3 || name.substr(name.size() - 3) != ".cl")
             continue;
+        ++files;
         for (const auto& variant : variants) {
             const std::string options = variant + (ctx->usesImages() ? " -DKL_USE_IMAGES" : "");
             INFO("kernels/" << name << " with '" << options << "'");
@@ -32,7 +33,8 @@ TEST_CASE("every kernel variant builds on the device", "[build]") {
             }
         }
     }
-    CHECK(built == 3 * int(variants.size()));
+    CHECK(files >= 3);
+    CHECK(built == files * int(variants.size()));
 }
 
 TEST_CASE("a build error reports the file and the log", "[build]") {

@@ -95,8 +95,9 @@ TEST_CASE("each change recomputes only what the table says", "[recompute]") {
     c = counts(*ctx);
     renderer.setTransferFunction(test::rampTf({1, 1, 1}, {0.2, 0.5, 1}, 0.0, 0.8));
     renderer.render(p);
+    // Two uploads: the table and the brick occupancy it classifies (empty-space skipping).
     expectDelta("transfer function: upload, light sweep and ray cast", c,
-                {0, 1, slices, slices, 1, 1});
+                {0, 1, slices, slices, 1, 2});
 
     c = counts(*ctx);
     p.light.scale = 0.5; // 10 slices along x
