@@ -53,6 +53,7 @@ struct RenderOptions {
     std::string backend = "opencl";
     int threads = 0;
     bool profile = false;
+    bool noSkip = false;
     DeviceFlags deviceFlags;
 };
 
@@ -219,6 +220,7 @@ void runRender(const RenderOptions& o) {
     } else {
         auto ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
         Renderer renderer(ctx, volume, tf);
+        renderer.setEmptySpaceSkipping(!o.noSkip);
         image = renderer.render(params);
         const auto t2 = Clock::now();
         if (o.profile)
@@ -305,6 +307,8 @@ void addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--threads", o->threads, "Threads of the reference renderer (0: all)");
     cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
+    cmd->add_flag("--no-skip", o->noSkip,
+                  "Disable empty-space skipping (same image, slower; for comparisons)");
     o->deviceFlags.add(*cmd);
     cmd->callback([o] { runRender(*o); });
 }
