@@ -374,8 +374,9 @@ std::vector<TransferFunction> makeBuiltins() {
                           {0.45, 0.6},
                           {1.0, 0.9}}));
 
-    // bonsai_zfp8 (uint8): air 0 and a CT field-of-view artifact at 0.15-0.19 in the corners
-    // (kept empty); leaves 0.2-0.3, trunk 0.3-0.5, soil and stones 0.45-0.75, pot shell ~0.81.
+    // bonsai_zfp8 (uint8): air 0 and a CT field-of-view artifact at 0.15-0.19 in the corners,
+    // whose tail reaches ~0.21 and showed as a grey speckled floor (kept empty up to 0.215);
+    // leaves 0.2-0.3, trunk 0.3-0.5, soil and stones 0.45-0.75, pot shell ~0.81.
     all.push_back(preset("bonsai",
                          {{0.0, 0.25, 0.6, 0.15},
                           {0.2, 0.25, 0.6, 0.15},
@@ -386,8 +387,8 @@ std::vector<TransferFunction> makeBuiltins() {
                           {0.82, 0.72, 0.45, 0.3},
                           {1.0, 0.9, 0.85, 0.8}},
                          {{0.0, 0.0},
-                          {0.19, 0.0},
-                          {0.26, 0.3},
+                          {0.215, 0.0},
+                          {0.27, 0.3},
                           {0.34, 0.45},
                           {0.45, 0.55},
                           {0.6, 0.7},
