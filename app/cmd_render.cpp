@@ -13,6 +13,9 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 namespace keylight::cli {
 
@@ -54,6 +57,8 @@ struct RenderOptions {
     int threads = 0;
     bool profile = false;
     bool noSkip = false;
+    int turntable = 0;
+    std::string lights;
     DeviceFlags deviceFlags;
 };
 
@@ -153,6 +158,48 @@ RenderParams makeParams(const RenderOptions& o) {
     return p;
 }
 
+// Frame i of a batch: NAME.png -> NAME_007.png (a single frame keeps the name).
+std::filesystem::path frameName(const std::string& path, int index, int count) {
+    if (path.empty() || count == 1)
+        return path;
+    const std::filesystem::path p(path);
+    char suffix[16];
+    std::snprintf(suffix, sizeof suffix, "_%03d", index);
+    return p.parent_path() / (p.stem().string() + suffix + p.extension().string());
+}
+
+// The frames of one run: one, a turntable of the camera, or one per key-light direction. They
+// share one Renderer, so only what changes between frames is recomputed (METHOD.md table).
+std::vector<RenderParams> batchFrames(const RenderOptions& o, const RenderParams& base) {
+    if (o.turntable > 0 && !o.lights.empty())
+        throw InputError("--turntable and --lights cannot be combined");
+    std::vector<RenderParams> frames;
+    if (o.turntable > 0) {
+        if (o.turntable > 100000)
+            throw InputError("--turntable " + std::to_string(o.turntable) + ": expected 1..100000 frames");
+        for (int i = 0; i < o.turntable; ++i) {
+            RenderParams p = base;
+            p.camera.azimuthDeg = base.camera.azimuthDeg + 360.0 * i / o.turntable;
+            frames.push_back(p);
+        }
+    } else if (!o.lights.empty()) {
+        std::stringstream in(o.lights);
+        std::string item;
+        while (std::getline(in, item, ';')) {
+            RenderParams p = base;
+            p.keyLight.direction = parseVec3("--lights", item);
+            if (glm::length(p.keyLight.direction) == 0.0)
+                throw InputError("--lights '" + item + "': a direction must not be zero");
+            frames.push_back(p);
+        }
+        if (frames.empty())
+            throw InputError("--lights '" + o.lights + "': expected X,Y,Z;X,Y,Z;...");
+    } else {
+        frames.push_back(base);
+    }
+    return frames;
+}
+
 void printProfile(ClContext& ctx, double loadMs, double renderMs) {
     std::printf("device: %s [%s], sampling: %s\n", ctx.info().deviceName.c_str(),
                 ctx.info().platformName.c_str(), ctx.usesImages() ? "image" : "buffer");
@@ -177,26 +224,31 @@ void runRender(const RenderOptions& o) {
     };
     if (o.output.empty() && o.floatOutput.empty())
         throw InputError("-o/--output: give an output PNG (or --float out.pfm)");
-    const std::filesystem::path out(o.output);
     if (!o.output.empty()) {
-        auto ext = out.extension().string();
+        auto ext = std::filesystem::path(o.output).extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(),
                        [](unsigned char ch) { return std::tolower(ch); });
         if (ext != ".png" && ext != ".pfm")
             throw InputError("-o '" + o.output + "': expected a .png or .pfm file name");
-        checkOutputPath("-o", out, o.force);
     }
-    if (!o.floatOutput.empty()) {
-        if (std::filesystem::path(o.floatOutput).extension() != ".pfm")
-            throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
-        checkOutputPath("--float", o.floatOutput, o.force);
-    }
-    for (const auto& path : {o.output, o.floatOutput}) {
-        std::error_code ec;
-        if (!path.empty() && !o.volume.empty() && std::filesystem::equivalent(path, o.volume, ec))
-            throw InputError("output '" + path + "' is the input volume; refusing to overwrite it");
-    }
+    if (!o.floatOutput.empty() && std::filesystem::path(o.floatOutput).extension() != ".pfm")
+        throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
     const RenderParams params = makeParams(o);
+    const std::vector<RenderParams> frames = batchFrames(o, params);
+    const int count = int(frames.size());
+    // Check every output before rendering anything, so a refusal leaves no partial batch.
+    for (int i = 0; i < count; ++i)
+        for (const auto& [flag, path] : {std::pair<std::string, std::string>{"-o", o.output},
+                                         {"--float", o.floatOutput}}) {
+            if (path.empty())
+                continue;
+            const auto name = frameName(path, i, count);
+            checkOutputPath(flag, name, o.force);
+            std::error_code ec;
+            if (!o.volume.empty() && std::filesystem::equivalent(name, o.volume, ec))
+                throw InputError("output '" + name.string() +
+                                 "' is the input volume; refusing to overwrite it");
+        }
     const auto t0 = Clock::now();
     const Volume volume = loadVolume(o);
     const TransferFunction tf = [&] {
@@ -208,33 +260,40 @@ void runRender(const RenderOptions& o) {
     }();
     const auto t1 = Clock::now();
 
-    Image image;
+    std::shared_ptr<ClContext> ctx;
+    std::unique_ptr<Renderer> renderer;
+    std::vector<glm::vec4> table;
     if (o.backend == "reference") {
-        image = reference::render(volume,
-                                  tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi}),
-                                  params, o.threads);
-        const auto t2 = Clock::now();
-        if (o.profile)
-            std::printf("reference renderer: volume load %.1f ms, frame %.1f ms\n", ms(t0, t1),
-                        ms(t1, t2));
+        table = tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi});
     } else {
-        auto ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
-        Renderer renderer(ctx, volume, tf);
-        renderer.setEmptySpaceSkipping(!o.noSkip);
-        image = renderer.render(params);
-        const auto t2 = Clock::now();
-        if (o.profile)
-            printProfile(*ctx, ms(t0, t1), ms(t1, t2));
+        ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
+        renderer = std::make_unique<Renderer>(ctx, volume, tf);
+        renderer->setEmptySpaceSkipping(!o.noSkip);
     }
-    for (float v : image.rgb)
-        KEYLIGHT_CHECK(std::isfinite(v), "the rendered image has a non-finite pixel");
-    if (!o.output.empty())
-        writeImage(out, image);
-    if (!o.floatOutput.empty())
-        writeImage(o.floatOutput, image);
-    std::fprintf(stderr, "keylight: wrote %s%s%s (%dx%d, %s)\n", o.output.c_str(),
-                 o.output.empty() || o.floatOutput.empty() ? "" : " and ", o.floatOutput.c_str(),
-                 image.width, image.height, modeName(params.mode));
+    for (int i = 0; i < count; ++i) {
+        const auto f0 = Clock::now();
+        const Image image = renderer ? renderer->render(frames[i])
+                                     : reference::render(volume, table, frames[i], o.threads);
+        const auto f1 = Clock::now();
+        for (float v : image.rgb)
+            KEYLIGHT_CHECK(std::isfinite(v), "the rendered image has a non-finite pixel");
+        const auto png = frameName(o.output, i, count), pfm = frameName(o.floatOutput, i, count);
+        if (!png.empty())
+            writeImage(png, image);
+        if (!pfm.empty())
+            writeImage(pfm, image);
+        std::fprintf(stderr, "keylight: wrote %s%s%s (%dx%d, %s, %.1f ms)\n", png.c_str(),
+                     png.empty() || pfm.empty() ? "" : " and ", pfm.c_str(), image.width,
+                     image.height, modeName(frames[i].mode), ms(f0, f1));
+    }
+    const auto t2 = Clock::now();
+    if (o.profile) {
+        if (ctx)
+            printProfile(*ctx, ms(t0, t1), ms(t1, t2));
+        else
+            std::printf("reference renderer: volume load %.1f ms, %d frame(s) %.1f ms\n",
+                        ms(t0, t1), count, ms(t1, t2));
+    }
 }
 
 } // namespace
@@ -307,6 +366,10 @@ void addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--threads", o->threads, "Threads of the reference renderer (0: all)");
     cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
+    cmd->add_option("--turntable", o->turntable,
+                    "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
+    cmd->add_option("--lights", o->lights,
+                    "Render one frame per key-light direction 'X,Y,Z;X,Y,Z;...' (NAME_000.png ...)");
     cmd->add_flag("--no-skip", o->noSkip,
                   "Disable empty-space skipping (same image, slower; for comparisons)");
     o->deviceFlags.add(*cmd);
