@@ -4,7 +4,8 @@
 add_executable(image_tests
   volume_agreement_test.cpp
   image_agreement_test.cpp
-  golden_test.cpp)
+  golden_test.cpp
+  batch_test.cpp)
 target_link_libraries(image_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_compare keylight_flags)
 target_compile_definitions(image_tests PRIVATE
@@ -13,7 +14,7 @@ target_compile_definitions(image_tests PRIVATE
   KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(image_tests keylight)
 foreach(method loopvec cbs)
-  foreach(group shape-agreement light-agreement scene-agreement golden)
+  foreach(group shape-agreement light-agreement scene-agreement golden batch)
     keylight_add_test(NAME image_${group}_${method} TARGET image_tests LABELS image
       ARGS "[${group}]" ENV "POCL_WORK_GROUP_METHOD=${method}")
   endforeach()
