@@ -5,7 +5,8 @@ add_executable(keylight
   cmd_render.cpp
   cmd_devices.cpp
   cmd_diff.cpp
+  cmd_bench.cpp
   cli_common.h
   commands.h)
 target_link_libraries(keylight PRIVATE keylight_host keylight_reference keylight_compare
-  keylight_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
+  keylight_bench keylight_flags CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -7,5 +7,6 @@ namespace keylight::cli {
 void addRenderCommand(CLI::App& app);
 void addDevicesCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 } // namespace keylight::cli

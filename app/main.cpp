@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     keylight::cli::addRenderCommand(app);
     keylight::cli::addDevicesCommand(app);
     keylight::cli::addDiffCommand(app);
+    keylight::cli::addBenchCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,204 @@
+// Part 5: the machine's ceiling. kernels/ceiling_march.cl marches the ray cast's exact sample
+// positions with nothing but a trilinear fetch; each stage's rate is reported against it.
+#include "bench/bench_support.h"
+#include "host/cl_error.h"
+#include "host/raycast.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace keylight::bench {
+
+namespace {
+
+cl_float4 f4(glm::dvec3 v, double w = 0.0) {
+    return cl_float4{{float(v.x), float(v.y), float(v.z), float(w)}};
+}
+
+// Host wrapper of ceiling_march; the argument order lives here only.
+class CeilingMarchKernel {
+public:
+    explicit CeilingMarchKernel(ClContext& ctx)
+        : ctx_(ctx), kernel_(ctx.programs().kernel("ceiling_march.cl", "ceiling_march", "")) {}
+
+    void operator()(const cl::Buffer& volume, const cl::Buffer& image, const cl::Buffer& counts,
+                    glm::ivec3 dims, glm::dvec3 spacing, const RenderParams& rp) {
+        const glm::dvec3 extent = glm::dvec3(dims) * spacing;
+        const CameraFrame frame = cameraFrame(rp.camera, extent);
+        const double tanHalf = std::tan(glm::radians(rp.camera.fovDeg) * 0.5);
+        const double delta0 = std::min(spacing.x, std::min(spacing.y, spacing.z));
+        withClErrors("ceiling_march arguments", [&] {
+            kernel_.setArg(0, volume);
+            kernel_.setArg(1, image);
+            kernel_.setArg(2, counts);
+            kernel_.setArg(3, f4(frame.eye));
+            kernel_.setArg(4, f4(frame.forward));
+            kernel_.setArg(5, f4(frame.right));
+            kernel_.setArg(6, f4(frame.up));
+            kernel_.setArg(7, cl_float4{{float(tanHalf * rp.width / rp.height), float(tanHalf),
+                                         float(frame.distance), 0.0f}});
+            kernel_.setArg(8, f4(extent * 0.5));
+            kernel_.setArg(9, f4(1.0 / spacing));
+            kernel_.setArg(10, cl_float4{{float(rp.stepScale * delta0), 0.05f, 0.0f, 0.0f}});
+            kernel_.setArg(11, cl_int4{{dims.x, dims.y, dims.z, 0}});
+            kernel_.setArg(12, cl_int4{{rp.width, rp.height, 0, 0}});
+        });
+        ctx_.enqueue("ceiling_march", kernel_, cl::NDRange(rp.width, rp.height), cl::NDRange(8, 8));
+    }
+
+private:
+    ClContext& ctx_;
+    cl::Kernel kernel_;
+};
+
+// Samples the ray cast marches without early termination, from docs/model.md's geometry in
+// double precision: t_k = t0 + (k + 0.5) step while t_k < t1.
+double geometricSamples(glm::ivec3 dims, glm::dvec3 spacing, const RenderParams& rp) {
+    const glm::dvec3 extent = glm::dvec3(dims) * spacing, h = extent * 0.5;
+    const CameraFrame f = cameraFrame(rp.camera, extent);
+    const double tanHalf = std::tan(glm::radians(rp.camera.fovDeg) * 0.5);
+    const double step = rp.stepScale * std::min(spacing.x, std::min(spacing.y, spacing.z));
+    double total = 0;
+    for (int j = 0; j < rp.height; ++j)
+        for (int i = 0; i < rp.width; ++i) {
+            const double sx = (2.0 * (i + 0.5) / rp.width - 1.0) * tanHalf * rp.width / rp.height;
+            const double sy = (1.0 - 2.0 * (j + 0.5) / rp.height) * tanHalf;
+            const glm::dvec3 d = glm::normalize(f.forward + sx * f.right + sy * f.up);
+            double t0 = 0.0, t1 = INFINITY;
+            for (int a = 0; a < 3; ++a) {
+                const double ta = (-h[a] - f.eye[a]) / d[a], tb = (h[a] - f.eye[a]) / d[a];
+                t0 = std::max(t0, std::min(ta, tb));
+                t1 = std::min(t1, std::max(ta, tb));
+            }
+            if (t1 > t0)
+                total += std::max(0.0, std::ceil((t1 - t0) / step - 0.5));
+        }
+    return total;
+}
+
+} // namespace
+
+nlohmann::json runCeiling(Bench& bench) {
+    const int size = bench.smoke() ? 48 : bench.quick() ? 256 : 512;
+    ClContext& ctx = bench.ctx();
+    CeilingMarchKernel ceiling(ctx);
+    nlohmann::json out = nlohmann::json::array();
+    std::vector<std::vector<std::string>> rows;
+    std::printf("\n== Machine ceiling: ceiling_march (trilinear fetch + bare composite per "
+                "sample, same rays and sample positions), %dx%d, no early termination\n",
+                size, size);
+    std::printf("   rates in million samples (cells, voxels) per second and as a share of the "
+                "ceiling's; ray casts here run with early termination 0 so their sample count "
+                "is the geometric one\n");
+    std::printf("%-22s %12s %12s %10s %16s %16s %16s %16s\n", "Volume", "samples", "kernel count",
+                "ceiling", "ray GI", "ray GI+L+O", "light sweep", "shape");
+    for (const BenchVolume& bv : table1Volumes(bench, false)) {
+        const glm::ivec3 dims = bv.volume.dims;
+        RenderParams p = benchParams(Mode::GI, size);
+        p.earlyTermination = 0.0;
+        const double samples = geometricSamples(dims, bv.volume.spacing, p);
+
+        const std::size_t pixels = std::size_t(size) * size;
+        cl::Buffer volume(ctx.context(), CL_MEM_READ_ONLY, bv.volume.f.size() * sizeof(float));
+        cl::Buffer image(ctx.context(), CL_MEM_WRITE_ONLY, pixels * sizeof(cl_float4));
+        cl::Buffer counts(ctx.context(), CL_MEM_WRITE_ONLY, pixels * sizeof(cl_uint));
+        withClErrors("uploading the ceiling volume", [&] {
+            ctx.queue().enqueueWriteBuffer(volume, CL_TRUE, 0, bv.volume.f.size() * sizeof(float),
+                                           bv.volume.f.data());
+        });
+        std::vector<double> ceilMs;
+        std::vector<cl_uint> count(pixels);
+        for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+            bench.progress(format("%s: ceiling_march %d/%d", bv.key.c_str(), i + 1,
+                                  bench.warmups() + bench.reps()));
+            ctx.resetStats();
+            ceiling(volume, image, counts, dims, bv.volume.spacing, p);
+            ctx.finish();
+            if (i >= bench.warmups())
+                ceilMs.push_back(ctx.kernelStats().at("ceiling_march").totalMs);
+        }
+        withClErrors("reading the sample counts", [&] {
+            ctx.queue().enqueueReadBuffer(counts, CL_TRUE, 0, pixels * sizeof(cl_uint),
+                                          count.data());
+        });
+        double kernelSamples = 0;
+        for (cl_uint c : count)
+            kernelSamples += c;
+
+        Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
+        const FrameTime first = timeFrame(renderer, benchParams(Mode::GI_L_O, size));
+        const double shapeMs = first.stages.shape;
+        auto rayMs = [&](Mode mode) {
+            RenderParams q = p;
+            q.mode = mode;
+            std::vector<double> ms;
+            for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                bench.progress(format("%s: ray cast %s without early termination %d/%d",
+                                      bv.key.c_str(), modeName(mode), i + 1,
+                                      bench.warmups() + bench.reps()));
+                const FrameTime ft = timeFrame(renderer, q);
+                if (i >= bench.warmups())
+                    ms.push_back(ft.stages.raycast);
+            }
+            return median(ms);
+        };
+        const double rayGi = rayMs(Mode::GI), rayFull = rayMs(Mode::GI_L_O);
+        std::vector<double> lightMs;
+        for (int i = 0; i < bench.reps(); ++i) {
+            renderer.setTransferFunction(bv.tf);
+            lightMs.push_back(timeFrame(renderer, p).stages.light);
+        }
+        const glm::ivec3 m = lightGridDims(dims, p.light.scale);
+        const double cells = double(m.x) * m.y * m.z, voxels = double(bv.volume.voxelCount());
+
+        const double ceilRate = samples / median(ceilMs) * 1e-3; // million per second
+        auto rate = [](double n, double ms) { return n / ms * 1e-3; };
+        const double rGi = rate(samples, rayGi), rFull = rate(samples, rayFull),
+                     rLight = rate(cells, median(lightMs)), rShape = rate(voxels, shapeMs);
+        out.push_back({{"volume", bv.key},
+                       {"image", format("%dx%d", size, size)},
+                       {"samples_host", samples},
+                       {"samples_kernel", kernelSamples},
+                       {"ceiling_ms", median(ceilMs)},
+                       {"ceiling_msamples_per_s", ceilRate},
+                       {"raycast_gi_ms", rayGi},
+                       {"raycast_gi_l_o_ms", rayFull},
+                       {"raycast_gi_msamples_per_s", rGi},
+                       {"raycast_gi_l_o_msamples_per_s", rFull},
+                       {"light_cells", cells},
+                       {"light_ms", median(lightMs)},
+                       {"light_mcells_per_s", rLight},
+                       {"shape_voxels", voxels},
+                       {"shape_ms", shapeMs},
+                       {"shape_mvoxels_per_s", rShape},
+                       {"fraction_raycast_gi", rGi / ceilRate},
+                       {"fraction_raycast_gi_l_o", rFull / ceilRate},
+                       {"fraction_light", rLight / ceilRate},
+                       {"fraction_shape", rShape / ceilRate}});
+        rows.push_back({bv.key, format("%dx%d", size, size), format("%.0f", samples),
+                        format("%.0f", kernelSamples), format("%.4g", median(ceilMs)),
+                        format("%.4g", ceilRate), format("%.4g", rGi), format("%.4g", rFull),
+                        format("%.4g", rLight), format("%.4g", rShape),
+                        format("%.4g", rGi / ceilRate), format("%.4g", rFull / ceilRate),
+                        format("%.4g", rLight / ceilRate), format("%.4g", rShape / ceilRate)});
+        auto cell = [](double r, double f) { return format("%7.1f (%4.0f%%)", r, 100.0 * f); };
+        std::printf("%-22s %12.0f %12.0f %10.1f %16s %16s %16s %16s\n", bv.label.c_str(), samples,
+                    kernelSamples, ceilRate, cell(rGi, rGi / ceilRate).c_str(),
+                    cell(rFull, rFull / ceilRate).c_str(), cell(rLight, rLight / ceilRate).c_str(),
+                    cell(rShape, rShape / ceilRate).c_str());
+        std::fflush(stdout);
+    }
+    std::printf("   light sweep: light cells per second (scale 1/2); shape: voxels per second "
+                "(the 27-tap pre-pass, once per volume)\n");
+    bench.writeCsv("ceiling.csv",
+                   {"volume", "image", "samples_host", "samples_kernel", "ceiling_ms",
+                    "ceiling_msamples_per_s", "raycast_gi_msamples_per_s",
+                    "raycast_gi_l_o_msamples_per_s", "light_mcells_per_s", "shape_mvoxels_per_s",
+                    "fraction_raycast_gi", "fraction_raycast_gi_l_o", "fraction_light",
+                    "fraction_shape"},
+                   rows);
+    bench.writeJson("ceiling.json", out);
+    return out;
+}
+
+} // namespace keylight::bench

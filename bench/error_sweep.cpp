@@ -1,0 +1,390 @@
+// Part 3: run time against error. Each point of a (ray step, light scale, early termination)
+// grid is timed on the device and compared with the converged reference E2 (METHOD.md).
+#include "bench/bench_support.h"
+#include "bench/plot.h"
+#include "compare/image_diff.h"
+#include "reference/reference_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace keylight::bench {
+
+namespace {
+
+const double kSteps[] = {2.0, 1.0, 0.5, 0.25, 0.125};
+const double kScales[] = {1.0, 0.5, 0.25};
+const double kTerminations[] = {0.0, 1e-3, 1e-2, 5e-2};
+constexpr double kReferenceStep = 0.125; // E2: step <= Delta0 / 8, light scale 1, no termination
+constexpr double kGoodPsnr = 40.0;       // the error a suggested default must stay within
+
+struct Point {
+    double step = 0, scale = 0, termination = 0;
+    double raycastMs = 0, lightMs = 0;
+    DiffMetrics metrics;
+    bool front = false;
+    double frameMs() const { return raycastMs + lightMs; }
+};
+
+std::uint64_t fnv1a(const std::string& text, std::uint64_t h = 1469598103934665603ull) {
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+// Everything the reference image depends on, as text: the cache key.
+std::string referenceKey(const BenchVolume& bv, const std::vector<glm::vec4>& table,
+                         const RenderParams& p) {
+    std::ostringstream s;
+    s.precision(17);
+    double sum = 0, sum2 = 0;
+    for (std::size_t i = 0; i < bv.volume.f.size(); ++i) {
+        sum += bv.volume.f[i];
+        sum2 += bv.volume.f[i] * double(i % 977);
+    }
+    double tsum = 0;
+    for (const auto& e : table)
+        tsum += e.r + 2 * e.g + 3 * e.b + 4 * e.a;
+    const auto& c = p.camera;
+    s << bv.key << ' ' << bv.volume.dims.x << 'x' << bv.volume.dims.y << 'x' << bv.volume.dims.z
+      << ' ' << bv.volume.spacing.x << ',' << bv.volume.spacing.y << ',' << bv.volume.spacing.z
+      << " f " << sum << ' ' << sum2 << " tf " << bv.tf.name << ' ' << tsum << " mode "
+      << modeName(p.mode) << " cam " << c.azimuthDeg << ',' << c.elevationDeg << ',' << c.distance
+      << ',' << c.fovDeg << ',' << c.orthographic << ',' << upAxisName(c.up) << " size " << p.width
+      << 'x' << p.height << " step " << p.stepScale << " c " << p.c << " g " << p.phaseG << " bg "
+      << p.background.x << ',' << p.background.y << ',' << p.background.z << " et "
+      << p.earlyTermination << " light " << p.keyLight.direction.x << ',' << p.keyLight.direction.y
+      << ',' << p.keyLight.direction.z << " I " << p.keyLight.intensity.x << " lv " << p.light.scale
+      << ',' << p.light.softness << ',' << p.light.chroma << " fill " << p.fill.ka << ','
+      << p.fill.kd << ',' << p.fill.ks << ',' << p.fill.shininess;
+    return s.str();
+}
+
+// The converged reference, from the cache under out/reference_cache when its key matches.
+Image referenceImage(Bench& bench, const BenchVolume& bv, const RenderParams& p, double* ms,
+                     bool* cached) {
+    const auto table = bv.tf.table(kTransferTableSize, {bv.volume.windowLo, bv.volume.windowHi});
+    const std::string key = referenceKey(bv, table, p);
+    const auto dir = bench.path("reference_cache");
+    std::filesystem::create_directories(dir);
+    const std::string stem = bv.key + "_" + format("%016llx", (unsigned long long)fnv1a(key));
+    const auto pfm = dir / (stem + ".pfm"), txt = dir / (stem + ".key.txt");
+    if (std::filesystem::exists(pfm) && std::filesystem::exists(txt)) {
+        std::ifstream in(txt);
+        std::string stored((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (stored == key) {
+            *cached = true;
+            *ms = 0;
+            return readImage(pfm);
+        }
+    }
+    bench.progress(format("%s: converged reference E2 (%dx%d, step %g x Delta0, light scale 1, "
+                          "no early termination) on the CPU; cached as %s",
+                          bv.key.c_str(), p.width, p.height, p.stepScale, pfm.string().c_str()));
+    const auto t0 = std::chrono::steady_clock::now();
+    Image image = reference::render(bv.volume, table, p);
+    *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    *cached = false;
+    writeImage(pfm, image);
+    std::ofstream(txt) << key;
+    return image;
+}
+
+// Pareto front of (frame time, RMSE): no other point is both faster and more accurate.
+void markFront(std::vector<Point>& points) {
+    std::vector<std::size_t> order(points.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return points[a].frameMs() != points[b].frameMs()
+                   ? points[a].frameMs() < points[b].frameMs()
+                   : points[a].metrics.rmse < points[b].metrics.rmse;
+    });
+    double best = INFINITY;
+    for (std::size_t i : order)
+        if (points[i].metrics.rmse < best) {
+            points[i].front = true;
+            best = points[i].metrics.rmse;
+        }
+}
+
+bool isDefault(const Point& p) {
+    const RenderParams d;
+    return p.step == d.stepScale && p.scale == d.light.scale && p.termination == d.earlyTermination;
+}
+
+std::string pointName(const Point& p) {
+    return format("step %g, light scale %g, early termination %g", p.step, p.scale, p.termination);
+}
+
+// The cheapest front point within kGoodPsnr; else the most accurate point.
+const Point* suggestion(const std::vector<Point>& points) {
+    const Point* best = nullptr;
+    for (const auto& p : points)
+        if (p.front && p.metrics.psnr >= kGoodPsnr && (!best || p.frameMs() < best->frameMs()))
+            best = &p;
+    if (!best)
+        for (const auto& p : points)
+            if (!best || p.metrics.rmse < best->metrics.rmse)
+                best = &p;
+    return best;
+}
+
+void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& points,
+               const Point* suggested, int size) {
+    PlotSpec spec;
+    spec.title =
+        format("%s %dx%dx%d, %dx%d GI+L+O: error against frame kernel time", bv.key.c_str(),
+               bv.volume.dims.x, bv.volume.dims.y, bv.volume.dims.z, size, size);
+    spec.xLabel = "ray cast + light sweep kernel time per frame (ms, log)";
+    spec.yLabel = "PSNR against E2 (dB)";
+    spec.logX = true;
+    const glm::ivec3 colours[] = {{200, 30, 30}, {30, 110, 200}, {30, 160, 60}};
+    const Marker markers[] = {Marker::Dot, Marker::Square, Marker::Triangle, Marker::Ring};
+    for (int s = 0; s < 3; ++s)
+        for (int e = 0; e < 4; ++e) {
+            PlotSeries series;
+            series.name = format("light %g, ET %g", kScales[s], kTerminations[e]);
+            series.rgb = colours[s];
+            series.marker = markers[e];
+            for (const auto& p : points)
+                if (p.scale == kScales[s] && p.termination == kTerminations[e])
+                    series.points.push_back({p.frameMs(), std::min(p.metrics.psnr, 200.0)});
+            spec.series.push_back(series);
+        }
+    PlotSeries front;
+    front.name = "Pareto front";
+    front.line = true;
+    front.marker = Marker::None;
+    std::vector<const Point*> fp;
+    for (const auto& p : points)
+        if (p.front)
+            fp.push_back(&p);
+    std::sort(fp.begin(), fp.end(),
+              [](const Point* a, const Point* b) { return a->frameMs() < b->frameMs(); });
+    for (const Point* p : fp)
+        front.points.push_back({p->frameMs(), std::min(p->metrics.psnr, 200.0)});
+    spec.series.push_back(front);
+    for (const auto& p : points)
+        if (isDefault(p)) {
+            PlotSeries d{"current default", {0, 0, 0}, {{p.frameMs(), p.metrics.psnr}}, false,
+                         Marker::Ring,      10};
+            spec.series.push_back(d);
+        }
+    if (suggested) {
+        PlotSeries s{"suggested", {230, 140, 0}, {{suggested->frameMs(), suggested->metrics.psnr}},
+                     false,       Marker::Ring,  14};
+        spec.series.push_back(s);
+        spec.notes.push_back(format("suggested: step %g,", suggested->step));
+        spec.notes.push_back(format("  light %g, ET %g", suggested->scale, suggested->termination));
+        spec.notes.push_back(format("  (cheapest front point >= %g dB)", kGoodPsnr));
+    }
+    spec.notes.push_back("colour: light scale; marker: ET");
+    spec.notes.push_back("step 2..1/8 x Delta0 along each");
+    writePlot(bench.path("error_" + bv.key + ".png"), spec);
+}
+
+std::vector<BenchVolume> sweepVolumes(Bench& bench) {
+    std::vector<BenchVolume> out;
+    if (bench.smoke()) {
+        out.push_back(syntheticBlobs(20));
+        return out;
+    }
+    // The reference is slow: the Table 1 volumes at half resolution (quick: bonsai only).
+    for (auto v : table1Volumes(bench, false)) {
+        if (bench.quick() && v.key != "bonsai_zfp8")
+            continue;
+        BenchVolume d = v;
+        d.key = v.key + "_half";
+        d.label = v.label + " (half)";
+        d.note = "2x2x2 box average of " + v.key;
+        d.volume = downsample2(v.volume, d.key);
+        out.push_back(std::move(d));
+    }
+    return out;
+}
+
+} // namespace
+
+nlohmann::json runErrorSweep(Bench& bench) {
+    const int size = bench.smoke() ? 32 : bench.quick() ? 96 : 128;
+    const auto volumes = sweepVolumes(bench);
+    nlohmann::json out;
+    out["image"] = format("%dx%d", size, size);
+    out["mode"] = "GI+L+O";
+    out["reference"] =
+        format("E2: step %g x Delta0, light scale 1, early termination 0, double", kReferenceStep);
+    out["time"] = "ray cast + light sweep kernel time of one frame (profiling events), median";
+    out["not_measured"] = {{"storage precision of the light and g volumes (half, 8-bit)",
+                            "not measured: renderer stores float only"}};
+    out["volumes"] = nlohmann::json::array();
+    std::vector<std::vector<std::string>> rows;
+    std::printf("\n== Run time against error: GI+L+O at %dx%d against the converged reference "
+                "E2 (step %g x Delta0, light scale 1, no early termination)\n",
+                size, size, kReferenceStep);
+    std::printf("   time = ray cast + light sweep kernel ms of one frame, median of %d; Pareto "
+                "front on (time, RMSE); suggestion = cheapest front point with PSNR >= %g dB\n",
+                bench.reps(), kGoodPsnr);
+    std::printf("   not measured: storage precision of light and g volumes (half, 8-bit): "
+                "renderer stores float only\n");
+    std::map<std::string, std::vector<double>> worstPsnr, relTime; // over volumes, per point
+    for (const BenchVolume& bv : volumes) {
+        RenderParams base = benchParams(Mode::GI_L_O, size);
+        RenderParams refParams = base;
+        refParams.stepScale = kReferenceStep;
+        refParams.light.scale = 1.0;
+        refParams.earlyTermination = 0.0;
+        double refMs = 0;
+        bool cached = false;
+        const Image reference = referenceImage(bench, bv, refParams, &refMs, &cached);
+
+        writeImage(bench.path("error_" + bv.key + "_reference.png"), reference);
+        Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
+        std::vector<Point> points;
+        int n = 0;
+        for (double scale : kScales)
+            for (double step : kSteps)
+                for (double et : kTerminations) {
+                    ++n;
+                    bench.progress(format("%s: point %d/60 (step %g, light scale %g, ET %g)",
+                                          bv.key.c_str(), n, step, scale, et));
+                    Point pt;
+                    pt.step = step;
+                    pt.scale = scale;
+                    pt.termination = et;
+                    RenderParams p = base;
+                    p.stepScale = step;
+                    p.light.scale = scale;
+                    p.earlyTermination = et;
+                    std::vector<double> ray, light;
+                    Image image;
+                    for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                        renderer.setTransferFunction(bv.tf); // a fresh light sweep each frame
+                        const FrameTime ft = timeFrame(renderer, p, &image);
+                        if (i < bench.warmups())
+                            continue;
+                        ray.push_back(ft.stages.raycast);
+                        light.push_back(ft.stages.light);
+                    }
+                    pt.raycastMs = median(ray);
+                    pt.lightMs = median(light);
+                    pt.metrics = compareImages(reference, image);
+                    if (isDefault(pt)) // what the default looks like beside the truth
+                        writeImage(bench.path("error_" + bv.key + "_default.png"), image);
+                    points.push_back(pt);
+                }
+        markFront(points);
+        const Point* suggested = suggestion(points);
+        plotSweep(bench, bv, points, suggested, size);
+
+        nlohmann::json pts = nlohmann::json::array();
+        const Point* def = nullptr;
+        for (const auto& p : points) {
+            if (isDefault(p))
+                def = &p;
+            const double psnr = std::min(p.metrics.psnr, 999.0);
+            pts.push_back({{"step", p.step},
+                           {"light_scale", p.scale},
+                           {"early_termination", p.termination},
+                           {"raycast_ms", p.raycastMs},
+                           {"light_ms", p.lightMs},
+                           {"frame_ms", p.frameMs()},
+                           {"rmse", p.metrics.rmse},
+                           {"psnr", psnr},
+                           {"ssim", p.metrics.ssim},
+                           {"max_abs", p.metrics.maxAbs},
+                           {"pareto", p.front}});
+            rows.push_back({bv.key, format("%g", p.step), format("%g", p.scale),
+                            format("%g", p.termination), format("%.4g", p.raycastMs),
+                            format("%.4g", p.lightMs), format("%.4g", p.frameMs()),
+                            format("%.6g", p.metrics.rmse), format("%.4g", psnr),
+                            format("%.6g", p.metrics.ssim), p.front ? "1" : "0"});
+            const std::string k = format("%g/%g/%g", p.step, p.scale, p.termination);
+            worstPsnr[k].push_back(p.metrics.psnr);
+            relTime[k].push_back(0.0); // set below, once the default point is known
+        }
+        // Time relative to the current default's, so volumes weigh alike in the overall pick.
+        for (const auto& p : points)
+            relTime[format("%g/%g/%g", p.step, p.scale, p.termination)].back() =
+                def && def->frameMs() > 0 ? p.frameMs() / def->frameMs() : p.frameMs();
+        out["volumes"].push_back(
+            {{"volume", bv.key},
+             {"dims", format("%dx%dx%d", bv.volume.dims.x, bv.volume.dims.y, bv.volume.dims.z)},
+             {"note", bv.note},
+             {"reference_ms", refMs},
+             {"reference_cached", cached},
+             {"points", pts},
+             {"suggested", suggested
+                               ? nlohmann::json({{"step", suggested->step},
+                                                 {"light_scale", suggested->scale},
+                                                 {"early_termination", suggested->termination},
+                                                 {"frame_ms", suggested->frameMs()},
+                                                 {"psnr", suggested->metrics.psnr}})
+                               : nlohmann::json(nullptr)},
+             {"plot", "error_" + bv.key + ".png"}});
+
+        std::printf("\n%s %dx%dx%d (%s); reference %s\n", bv.label.c_str(), bv.volume.dims.x,
+                    bv.volume.dims.y, bv.volume.dims.z, bv.note.c_str(),
+                    cached ? "from the cache" : format("computed in %.1f s", refMs / 1000).c_str());
+        std::printf("  %-6s %-6s %-7s %9s %9s %9s %10s %8s %8s %s\n", "step", "light", "ET",
+                    "ray ms", "light ms", "frame ms", "RMSE", "PSNR", "SSIM", "front");
+        std::vector<const Point*> shown;
+        for (const auto& p : points)
+            if (p.front || isDefault(p))
+                shown.push_back(&p);
+        std::sort(shown.begin(), shown.end(),
+                  [](const Point* a, const Point* b) { return a->frameMs() < b->frameMs(); });
+        for (const Point* p : shown)
+            std::printf("  %-6g %-6g %-7g %9.2f %9.2f %9.2f %10.3g %8.2f %8.5f %s%s\n", p->step,
+                        p->scale, p->termination, p->raycastMs, p->lightMs, p->frameMs(),
+                        p->metrics.rmse, std::min(p->metrics.psnr, 999.0), p->metrics.ssim,
+                        p->front ? "*" : "", isDefault(*p) ? " (current default)" : "");
+        if (suggested)
+            std::printf("  front suggests: %s (%.2f ms, %.1f dB)\n", pointName(*suggested).c_str(),
+                        suggested->frameMs(), suggested->metrics.psnr);
+        std::fflush(stdout);
+    }
+    // Overall: the point with the least mean relative time whose worst PSNR passes.
+    std::string bestKey;
+    double bestTime = INFINITY;
+    for (const auto& [k, psnrs] : worstPsnr) {
+        const double worst = *std::min_element(psnrs.begin(), psnrs.end());
+        double mean = 0;
+        for (double t : relTime[k])
+            mean += t / double(relTime[k].size());
+        if (worst >= kGoodPsnr && mean < bestTime) {
+            bestTime = mean;
+            bestKey = k;
+        }
+    }
+    if (!bestKey.empty()) {
+        double step = 0, scale = 0, et = 0;
+        std::sscanf(bestKey.c_str(), "%lf/%lf/%lf", &step, &scale, &et);
+        out["suggested_default"] = {{"step", step},
+                                    {"light_scale", scale},
+                                    {"early_termination", et},
+                                    {"mean_time_relative_to_current_default", bestTime},
+                                    {"rule", format("least mean time (relative to the current "
+                                                    "default) with PSNR >= %g dB on every volume",
+                                                    kGoodPsnr)}};
+        std::printf("\n  over all %zu volumes the front suggests: step %g, light scale %g, early "
+                    "termination %g (%.2fx the current default's time, PSNR >= %g dB on each)\n",
+                    volumes.size(), step, scale, et, bestTime, kGoodPsnr);
+    } else {
+        std::printf("\n  no grid point reaches %g dB on every volume\n", kGoodPsnr);
+    }
+    bench.writeCsv("error.csv",
+                   {"volume", "step", "light_scale", "early_termination", "raycast_ms", "light_ms",
+                    "frame_ms", "rmse", "psnr", "ssim", "pareto"},
+                   rows);
+    bench.writeJson("error.json", out);
+    return out;
+}
+
+} // namespace keylight::bench
