@@ -99,6 +99,14 @@ const char* upAxisName(UpAxis axis) {
     return "?";
 }
 
+std::optional<glm::dvec3> unitDirection(glm::dvec3 d) {
+    const double big = std::max(std::abs(d.x), std::max(std::abs(d.y), std::abs(d.z)));
+    if (!std::isfinite(big) || big == 0.0)
+        return std::nullopt;
+    d /= big;
+    return d / glm::length(d);
+}
+
 glm::ivec3 lightGridDims(glm::ivec3 dataDims, double scale) {
     glm::ivec3 m;
     for (int i = 0; i < 3; ++i)

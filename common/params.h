@@ -83,6 +83,10 @@ struct RenderParams {
     FillLight fill;
 };
 
+/// The unit vector of a direction, robust to huge and tiny components (scaled by the largest
+/// first); nullopt for a zero or non-finite vector. Both renderers interpret ω through this.
+std::optional<glm::dvec3> unitDirection(glm::dvec3 direction);
+
 /// Light volume grid size for a data grid and scale (docs/model.md): max(1, floor(n*r + 0.5)).
 glm::ivec3 lightGridDims(glm::ivec3 dataDims, double scale);
 

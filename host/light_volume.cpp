@@ -16,15 +16,17 @@ static cl_int4 unitAxis(int axis) {
 
 SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
                     const LightVolumeParams& lp, int transferSize) {
-    const double len = glm::length(light.direction);
-    if (!std::isfinite(len) || len == 0.0)
+    const auto unit = unitDirection(light.direction);
+    if (!unit)
         throw InputError("key light direction must be a finite non-zero vector");
-    const glm::dvec3 omega = light.direction / len;
+    const glm::dvec3 omega = *unit;
     SweepPlan plan;
     plan.lightDims = lightGridDims(dataDims, lp.scale);
     const glm::dvec3 extent = glm::dvec3(dataDims) * spacing;
     const glm::dvec3 cell = extent / glm::dvec3(plan.lightDims);
-    const glm::dvec3 w = omega / cell; // index-space direction (M11)
+    // Index-space direction (M11) of the unit direction, so that both renderers, which share
+    // unitDirection(), pick the same axis even one ulp from a tie.
+    const glm::dvec3 w = omega / cell;
     int k = 0;
     for (int i = 1; i < 3; ++i)
         if (std::abs(w[i]) > std::abs(w[k]))

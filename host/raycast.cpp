@@ -59,8 +59,7 @@ RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 
     const double delta0 = std::min(spacing.x, std::min(spacing.y, spacing.z));
     const double tanHalf = std::tan(glm::radians(rp.camera.fovDeg) * 0.5);
     const glm::dvec3 lightCell = extent / glm::dvec3(lightDims);
-    const double dirLen = glm::length(rp.keyLight.direction);
-    const glm::dvec3 omega = dirLen > 0 ? rp.keyLight.direction / dirLen : glm::dvec3(0, 0, -1);
+    const glm::dvec3 omega = unitDirection(rp.keyLight.direction).value_or(glm::dvec3(0, 0, -1));
 
     RaycastParams p{};
     p.eye = f4(frame.eye);

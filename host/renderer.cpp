@@ -100,8 +100,7 @@ glm::ivec3 Renderer::lightDims(const RenderParams& params) const {
 }
 
 void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
-    const double len = glm::length(params.keyLight.direction);
-    const LightKey key{params.keyLight.direction / len,
+    const LightKey key{unitDirection(params.keyLight.direction).value_or(glm::dvec3(0.0)),
                        params.keyLight.intensity,
                        params.light.scale,
                        params.light.softness,

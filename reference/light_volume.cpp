@@ -102,12 +102,13 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
                         Propagation propagation, int threads) {
     detail::checkVolume(volume);
     detail::checkTable(tfTable);
-    KEYLIGHT_CHECK(glm::length(keyLight.direction) > 0.0, "reference light volume: zero direction");
+    const auto unit = unitDirection(keyLight.direction);
+    KEYLIGHT_CHECK(unit.has_value(), "reference light volume: zero or non-finite direction");
 
     const Medium medium{volume, tfTable, detail::dataGrid(volume),
                         detail::lightGrid(volume, params.scale), params.chroma};
     const GridGeometry& grid = medium.light;
-    const glm::dvec3 omega = glm::normalize(keyLight.direction);
+    const glm::dvec3 omega = *unit;
     const glm::dvec3 intensity = keyLight.intensity;
     const Sweep s = makeSweep(grid, omega, volume.referenceStep());
     const int mk = grid.dims[s.k], mu = grid.dims[s.u], mv = grid.dims[s.v];

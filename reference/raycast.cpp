@@ -134,7 +134,7 @@ Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
                 detail::lightGrid(volume, params.light.scale),
                 {},
                 {},
-                glm::normalize(params.keyLight.direction)};
+                unitDirection(params.keyLight.direction).value_or(glm::dvec3(0, 0, -1))};
     // A cue the mode does not use is neither computed nor sampled (METHOD "what is recomputed").
     if (cues.lightVolume)
         scene.lightVolume =
