@@ -32,8 +32,9 @@ static std::vector<double> parseList(const std::string& flag, const std::string&
     return out;
 }
 
-glm::dvec3 parseVec3(const std::string& flag, const std::string& text) {
-    const auto v = parseList(flag, text, 3, "three comma-separated numbers X,Y,Z");
+glm::dvec3 parseVec3(const std::string& flag, const std::string& text, const std::string& form) {
+    const std::string expected = "three comma-separated numbers " + form;
+    const auto v = parseList(flag, text, 3, expected.c_str());
     return {v[0], v[1], v[2]};
 }
 

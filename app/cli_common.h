@@ -10,8 +10,10 @@
 
 namespace keylight::cli {
 
-/// "X,Y,Z" -> vector; InputError naming the flag and what was expected.
-glm::dvec3 parseVec3(const std::string& flag, const std::string& text);
+/// "X,Y,Z" -> vector; InputError naming the flag and what was expected (`form` names the three
+/// numbers, e.g. "AZ,EL,DIST").
+glm::dvec3 parseVec3(const std::string& flag, const std::string& text,
+                     const std::string& form = "X,Y,Z");
 /// "A,B" -> vector.
 glm::dvec2 parseVec2(const std::string& flag, const std::string& text);
 /// "WxH" -> size with both positive and at most 16384.

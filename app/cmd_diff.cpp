@@ -35,7 +35,12 @@ void addDiffCommand(CLI::App& app) {
         if (!o->signedMap.empty())
             checkOutputPath("--signed-map", o->signedMap, o->force);
         const Image a = readImage(o->a), b = readImage(o->b);
-        const DiffMetrics m = compareImages(a, b, o->threshold);
+        DiffMetrics m;
+        try {
+            m = compareImages(a, b, o->threshold);
+        } catch (const InputError& e) {
+            throw InputError("'" + o->a + "' and '" + o->b + "': " + e.what());
+        }
         std::printf("%s\n", metricsToJson(m).c_str());
         if (!o->absMap.empty())
             writeAbsDiffMap(o->absMap, a, b, o->amplify);

@@ -76,6 +76,9 @@ std::string defaultPreset(const std::string& volumePath) {
 
 Volume loadVolume(const RenderOptions& o) {
     if (o.volume.empty()) {
+        if (o.sceneSize < 8 || o.sceneSize > 1024)
+            throw InputError("--scene-size " + std::to_string(o.sceneSize) +
+                             ": expected 8..1024 voxels per axis");
         std::fprintf(stderr, "keylight: no VOLUME given: rendering the built-in scene (%d^3)\n",
                      o.sceneSize);
         return makeBuiltinScene(o.sceneSize);
@@ -120,12 +123,12 @@ RenderParams makeParams(const RenderOptions& o) {
                          "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
     p.mode = *mode;
     p.keyLight.direction = parseVec3("--light", o.light);
-    if (glm::length(p.keyLight.direction) == 0.0)
+    if (!unitDirection(p.keyLight.direction))
         throw InputError("--light '" + o.light + "': the direction must not be zero");
-    p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity);
+    p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity, "R,G,B");
     for (int i = 0; i < 3; ++i)
         checkRange("--light-intensity", p.keyLight.intensity[i], 0.0, 1e6);
-    const glm::dvec3 cam = parseVec3("--camera", o.camera);
+    const glm::dvec3 cam = parseVec3("--camera", o.camera, "AZ,EL,DIST");
     p.camera.azimuthDeg = cam.x;
     p.camera.elevationDeg = checkRange("--camera elevation", cam.y, -90.0, 90.0);
     p.camera.distance = checkRange("--camera distance", cam.z, 1e-3, 1e6);
@@ -151,7 +154,7 @@ RenderParams makeParams(const RenderOptions& o) {
     p.fill.shininess = checkRange("--shininess", o.shininess, 0.0, 10000.0);
     if (!o.fillPos.empty())
         p.fill.position = parseVec3("--fill-pos", o.fillPos);
-    p.background = parseVec3("--background", o.background);
+    p.background = parseVec3("--background", o.background, "R,G,B");
     for (int i = 0; i < 3; ++i)
         checkRange("--background", p.background[i], 0.0, 1e6);
     p.earlyTermination = checkRange("--early-termination", o.earlyTermination, 0.0, 1.0);
@@ -176,7 +179,8 @@ std::vector<RenderParams> batchFrames(const RenderOptions& o, const RenderParams
     std::vector<RenderParams> frames;
     if (o.turntable > 0) {
         if (o.turntable > 100000)
-            throw InputError("--turntable " + std::to_string(o.turntable) + ": expected 1..100000 frames");
+            throw InputError("--turntable " + std::to_string(o.turntable) +
+                             ": expected 1..100000 frames");
         for (int i = 0; i < o.turntable; ++i) {
             RenderParams p = base;
             p.camera.azimuthDeg = base.camera.azimuthDeg + 360.0 * i / o.turntable;
@@ -188,7 +192,7 @@ std::vector<RenderParams> batchFrames(const RenderOptions& o, const RenderParams
         while (std::getline(in, item, ';')) {
             RenderParams p = base;
             p.keyLight.direction = parseVec3("--lights", item);
-            if (glm::length(p.keyLight.direction) == 0.0)
+            if (!unitDirection(p.keyLight.direction))
                 throw InputError("--lights '" + item + "': a direction must not be zero");
             frames.push_back(p);
         }
@@ -238,8 +242,8 @@ void runRender(const RenderOptions& o) {
     const int count = int(frames.size());
     // Check every output before rendering anything, so a refusal leaves no partial batch.
     for (int i = 0; i < count; ++i)
-        for (const auto& [flag, path] : {std::pair<std::string, std::string>{"-o", o.output},
-                                         {"--float", o.floatOutput}}) {
+        for (const auto& [flag, path] :
+             {std::pair<std::string, std::string>{"-o", o.output}, {"--float", o.floatOutput}}) {
             if (path.empty())
                 continue;
             const auto name = frameName(path, i, count);
@@ -368,8 +372,9 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
-    cmd->add_option("--lights", o->lights,
-                    "Render one frame per key-light direction 'X,Y,Z;X,Y,Z;...' (NAME_000.png ...)");
+    cmd->add_option(
+        "--lights", o->lights,
+        "Render one frame per key-light direction 'X,Y,Z;X,Y,Z;...' (NAME_000.png ...)");
     cmd->add_flag("--no-skip", o->noSkip,
                   "Disable empty-space skipping (same image, slower; for comparisons)");
     o->deviceFlags.add(*cmd);

@@ -42,6 +42,19 @@ std::string trim(const std::string& s) {
     return s.substr(b, e - b + 1);
 }
 
+// A header line that holds control bytes is binary data read as text: the header did not end where
+// it should have. Quoting such a line in a message would print garbage, so callers say so instead.
+bool isBinaryLine(const std::string& line) {
+    return std::any_of(line.begin(), line.end(), [](unsigned char c) {
+        return (c < 0x20 && c != '\t' && c != '\r') || c == 0x7f;
+    });
+}
+
+// A header line for a message: at most 80 characters.
+std::string quoteLine(const std::string& line) {
+    return "'" + (line.size() > 80 ? line.substr(0, 77) + "..." : line) + "'";
+}
+
 std::vector<std::string> splitWords(const std::string& s) {
     std::vector<std::string> words;
     std::istringstream in(s);
@@ -243,12 +256,20 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
         throw Error("zlib inflateInit2 failed");
     InflateGuard guard{&zs};
 
+    // The header's sizes are only a claim until the stream delivers the bytes: the buffer grows as
+    // data arrives (doubling, at most to `expected`), so a few corrupt bytes that claim gigabytes
+    // fail as truncated instead of first allocating and zero-filling the claimed size.
     std::vector<std::uint8_t> out;
-    try {
-        out.resize(std::size_t(expected));
-    } catch (const std::bad_alloc&) {
-        fail(header, "cannot allocate " + std::to_string(expected) + " bytes for the data");
-    }
+    const auto grow = [&](std::uint64_t need) {
+        if (need <= out.size())
+            return;
+        const std::uint64_t doubled = std::max<std::uint64_t>(2 * out.size(), 1u << 24);
+        try {
+            out.resize(std::size_t(std::max(need, std::min(doubled, expected))));
+        } catch (const std::bad_alloc&) {
+            fail(header, "cannot allocate " + std::to_string(expected) + " bytes for the data");
+        }
+    };
     std::vector<std::uint8_t> scratch(1 << 16);
     const char* kind = gzip ? "gzip" : "zlib";
     const std::uint64_t total = skip + expected;
@@ -266,8 +287,9 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
             dst = scratch.data();
             room = std::min<std::uint64_t>(skip - produced, scratch.size());
         } else if (produced < total) {
+            grow(produced - skip + 1);
             dst = out.data() + (produced - skip);
-            room = std::min<std::uint64_t>(total - produced, kChunk);
+            room = std::min<std::uint64_t>(out.size() - (produced - skip), kChunk);
         } else {
             dst = scratch.data(); // anything written here is surplus data
             room = scratch.size();
@@ -294,6 +316,8 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
         fail(header, "data is truncated: expected " + std::to_string(total) +
                          " bytes (sizes x voxel size), the " + kind + " stream in " +
                          data.string() + " holds " + std::to_string(produced));
+    KEYLIGHT_CHECK(out.size() == expected, "inflated " + std::to_string(out.size()) +
+                                               " bytes, expected " + std::to_string(expected));
     return out;
 }
 
@@ -535,10 +559,14 @@ RawVolume readNrrd(const fs::path& path) {
             continue;
         if (line.find(":=") != std::string::npos)
             continue; // key/value pairs carry no layout information
+        if (isBinaryLine(line))
+            fail(path, "line " + std::to_string(lineNo) +
+                           " holds binary data: an attached header must end with a blank line "
+                           "before the data (and a detached one needs 'data file')");
         const auto colon = line.find(':');
         if (colon == std::string::npos)
-            fail(path, "line " + std::to_string(lineNo) + ": '" + line +
-                           "' is neither a comment nor 'field: value'");
+            fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(line) +
+                           " is neither a comment nor 'field: value'");
         const std::string field = lower(trim(line.substr(0, colon)));
         const std::string value = trim(line.substr(colon + 1));
         const auto where = [&] { return "line " + std::to_string(lineNo) + ": "; };
@@ -728,8 +756,13 @@ RawVolume readMetaImage(const fs::path& path) {
         if (text.empty())
             continue;
         const auto eq = text.find('=');
+        if (isBinaryLine(text))
+            fail(path, "line " + std::to_string(lineNo) +
+                           " holds binary data before any ElementDataFile; expected "
+                           "ElementDataFile (LOCAL or a file name) as the last header key");
         if (eq == std::string::npos)
-            fail(path, "line " + std::to_string(lineNo) + ": '" + text + "' is not 'Key = Value'");
+            fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(text) +
+                           " is not 'Key = Value'");
         const std::string key = trim(text.substr(0, eq));
         const std::string k = lower(key);
         const std::string value = trim(text.substr(eq + 1));

@@ -11,6 +11,8 @@ packages=(
   opencl-c-headers opencl-clhpp-headers ocl-icd-opencl-dev clinfo
   pocl-opencl-icd                                 # OpenCL on the CPU where there is no GPU
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
+  libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
+  xvfb xauth libgl1-mesa-dri                      # headless viewer tests
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -25,5 +27,5 @@ fi
 
 build_dir=${KEYLIGHT_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
-  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image"
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer"
 cmake --build "$build_dir" -j "$(nproc)"
