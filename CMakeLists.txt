@@ -35,6 +35,7 @@ add_subdirectory(common)
 add_subdirectory(compare)
 add_subdirectory(reference)
 add_subdirectory(host)
+add_subdirectory(viewer) # optional: configures nothing when GLFW or ImGui is missing
 add_subdirectory(app)
 add_subdirectory(bench)
 

@@ -8,5 +8,6 @@ void addRenderCommand(CLI::App& app);
 void addDevicesCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addViewCommand(CLI::App& app);
 
 } // namespace keylight::cli

@@ -6,7 +6,8 @@ add_library(keylight_common STATIC
   transfer_function.cpp
   image_io.cpp
   params.cpp
-  scene.cpp)
+  scene.cpp
+  view_state.cpp)
 target_include_directories(keylight_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(keylight_common
   PUBLIC glm::glm

@@ -1,0 +1,176 @@
+// `keylight view --script` end to end (issue 7): the real binary under xvfb-run replays input
+// events and writes its final full-quality frame and its kernel counts; the frame must equal what
+// `keylight render` makes of the view the viewer saved, and a light drag of N steps must cost
+// exactly N light sweeps. Without a display the viewer must fail cleanly.
+#include "common/image.h"
+#include "common/view_state.h"
+#include "compare/image_diff.h"
+#include "host/device.h"
+#include "tests/support/test_support.h"
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace fs = std::filesystem;
+using namespace keylight;
+using nlohmann::json;
+
+namespace {
+
+const std::string kBinary = KEYLIGHT_BINARY;
+const char* kSmall = " --size 192x160 --scene-size 96";
+
+std::string shellQuote(const fs::path& p) {
+    return "'" + p.string() + "'";
+}
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// Runs a shell command with stdout and stderr in files beside `log`; returns the exit code.
+int run(const std::string& command, const fs::path& log) {
+    const std::string full = "timeout 600 " + command + " > " + shellQuote(log.string() + ".out") +
+                             " 2> " + shellQuote(log.string() + ".err");
+    const int status = std::system(full.c_str());
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    std::printf("$ %s\n  -> exit %d\n%s", command.c_str(), code,
+                readText(log.string() + ".err").c_str());
+    return code;
+}
+
+void requireViewerEnvironment() {
+    if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0)
+        test::skipTest("xvfb-run not found (install xvfb xauth libgl1-mesa-dri)");
+    if (listDevices().empty())
+        test::skipTest("no OpenCL device (install pocl-opencl-icd)");
+}
+
+void writeScript(const fs::path& path, const json& events) {
+    std::ofstream(path) << events.dump(2);
+}
+
+/// `keylight render` flags for a view, for a binary whose render has no --view yet.
+std::string renderFlags(const ViewState& v) {
+    const RenderParams& p = v.params;
+    std::ostringstream s;
+    s.precision(17);
+    auto vec = [&](glm::dvec3 x) {
+        std::ostringstream t;
+        t.precision(17);
+        t << x.x << "," << x.y << "," << x.z;
+        return t.str();
+    };
+    s << " --mode '" << modeName(p.mode) << "' --camera " << p.camera.azimuthDeg << ","
+      << p.camera.elevationDeg << "," << p.camera.distance << " --fov " << p.camera.fovDeg
+      << (p.camera.orthographic ? " --ortho" : "") << " --up " << upAxisName(p.camera.up)
+      << " --size " << p.width << "x" << p.height << " --step " << p.stepScale << " --c " << p.c
+      << " --phase-g " << p.phaseG << " --background " << vec(p.background)
+      << " --early-termination " << p.earlyTermination << " --light " << vec(p.keyLight.direction)
+      << " --light-intensity " << vec(p.keyLight.intensity) << " --light-scale " << p.light.scale
+      << " --softness " << p.light.softness << " --chroma " << p.light.chroma << " --beta "
+      << p.light.rdrsBeta << " --ka " << p.fill.ka << " --kd " << p.fill.kd << " --ks " << p.fill.ks
+      << " --shininess " << p.fill.shininess << " --tf '" << v.transferFunction << "'";
+    if (p.fill.position)
+        s << " --fill-pos " << vec(*p.fill.position);
+    if (!v.volume.empty())
+        s << " '" << v.volume << "'";
+    return s.str();
+}
+
+json runScript(const fs::path& dir, const json& events, const std::string& extra = "") {
+    writeScript(dir / "events.json", events);
+    const int code = run("xvfb-run -a " + kBinary + " view" + kSmall + " --script " +
+                             shellQuote(dir / "events.json") + " --screenshot " +
+                             shellQuote(dir / "viewer.pfm") + " --stats " +
+                             shellQuote(dir / "stats.json") + extra,
+                         dir / "viewer");
+    REQUIRE(code == 0);
+    REQUIRE(fs::exists(dir / "viewer.pfm"));
+    const json stats = json::parse(readText(dir / "stats.json"));
+    std::printf("stats: %s\n", stats.dump().c_str());
+    return stats;
+}
+
+std::uint64_t enqueues(const json& stats, const char* kernel) {
+    const json& k = stats.at("script_kernels");
+    return k.contains(kernel) ? k.at(kernel).at("enqueues").get<std::uint64_t>() : 0;
+}
+
+} // namespace
+
+TEST_CASE("a scripted camera drag gives the frame `keylight render` makes of the saved view",
+          "[camera]") {
+    requireViewerEnvironment();
+    const fs::path dir = test::scratchDir("viewer_script_camera");
+    const json stats = runScript(dir, json::parse(R"([
+            {"type":"drag","button":"left","from":[40,40],"to":[120,90],"steps":3},
+            {"type":"wheel","notches":1},
+            {"type":"key","key":"2"},
+            {"type":"save-view","path":")" + (dir / "saved.json").string() +
+                                                  R"("}])"));
+    // A camera drag and a mode change run only the ray cast (METHOD.md's table).
+    CHECK(enqueues(stats, "light_entry") == 0);
+    CHECK(stats["script_frames"]["preview"] == 3);
+
+    const ViewState saved = loadView(dir / "saved.json");
+    CHECK(saved.params.mode == Mode::GI_O);
+    CHECK(saved.params.camera.azimuthDeg != 30.0);
+    run(kBinary + " render --help", dir / "help");
+    const bool hasView = readText(dir / "help.out").find("--view") != std::string::npos;
+    const std::string how =
+        hasView ? " --view " + shellQuote(dir / "saved.json") : renderFlags(saved);
+    REQUIRE(run(kBinary + " render --scene-size 96 --float " + shellQuote(dir / "render.pfm") + how,
+                dir / "render") == 0);
+
+    const DiffMetrics m =
+        compareImages(readImage(dir / "viewer.pfm"), readImage(dir / "render.pfm"), 1e-6);
+    std::printf("viewer vs render (%s): max abs %.3g, PSNR %.1f dB, SSIM %.6f\n",
+                hasView ? "render --view" : "render flags", m.maxAbs, m.psnr, m.ssim);
+    // Same device, same parameters, same kernels: identical up to float rounding.
+    CHECK(m.maxAbs <= 1e-5);
+}
+
+TEST_CASE("a scripted light drag of N steps runs exactly N light sweeps", "[light]") {
+    requireViewerEnvironment();
+    const fs::path dir = test::scratchDir("viewer_script_light");
+    const int n = 5;
+    const json events = {
+        {{"type", "light-drag"}, {"from", {90, 80}}, {"to", {150, 40}}, {"steps", n}},
+    };
+    const json stats = runScript(dir, events);
+    CHECK(enqueues(stats, "light_entry") == std::uint64_t(n));
+    CHECK(enqueues(stats, "shape_filter") == 0);
+    // n previews while dragging, one refine at full quality after the release.
+    CHECK(stats["script_frames"]["preview"] == n);
+    CHECK(stats["script_frames"]["full"] == 1);
+    CHECK(enqueues(stats, "raycast") == std::uint64_t(n + 1));
+
+    // The gizmo and a softness change sweep too; c and a camera drag do not.
+    const json more = runScript(dir, json::parse(R"([
+        {"type":"gizmo-drag","from":[0,0],"to":[0.4,0.3],"steps":3},
+        {"type":"set","param":"c","value":0.1},
+        {"type":"set","param":"softness","value":0.5},
+        {"type":"drag","from":[10,10],"to":[30,10],"steps":2}])"),
+                                " --force");
+    CHECK(enqueues(more, "light_entry") == 3 + 1);
+}
+
+TEST_CASE("without a display the viewer fails with a message and exit code 1", "[no-display]") {
+    const fs::path dir = test::scratchDir("viewer_script_no_display");
+    writeScript(dir / "events.json", json::array());
+    const int code =
+        run("env -u DISPLAY -u WAYLAND_DISPLAY " + kBinary + " view --script " +
+                shellQuote(dir / "events.json") + " --screenshot " + shellQuote(dir / "shot.png"),
+            dir / "view");
+    CHECK(code == 1);
+    CHECK_THAT(readText(dir / "view.err"),
+               Catch::Contains("needs a display") && Catch::Contains("xvfb-run"));
+    CHECK_FALSE(fs::exists(dir / "shot.png"));
+}

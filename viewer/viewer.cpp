@@ -1,0 +1,737 @@
+#include "viewer/viewer.h"
+
+#include "common/error.h"
+#include "common/image.h"
+#include "common/transfer_function.h"
+#include "viewer/event_script.h"
+#include "viewer/render_worker.h"
+#include "viewer/view_controls.h"
+
+#include <GLFW/glfw3.h>
+#include <algorithm>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+namespace keylight::viewer {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+constexpr float kPanelWidth = 340.0f;
+constexpr int kMinWindowHeight = 720;
+/// A drag that has not moved for this long refines to full quality while the button is held.
+constexpr double kRefineAfterStillSeconds = 0.4;
+
+std::string glfwLastError;
+
+void onGlfwError(int code, const char* description) {
+    glfwLastError = description ? description : "unknown GLFW error " + std::to_string(code);
+}
+
+double seconds() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+/// Identity of a frame's inputs: two requests with the same key render the same image.
+std::string paramsKey(const RenderParams& p) {
+    return viewToJson(ViewState{p, "", ""}).dump();
+}
+
+json kernelsJson(const std::map<std::string, KernelStat>& stats) {
+    json j = json::object();
+    for (const auto& [name, s] : stats)
+        j[name] = {{"enqueues", s.enqueues}, {"ms", s.totalMs}};
+    return j;
+}
+
+std::map<std::string, KernelStat> minus(std::map<std::string, KernelStat> a,
+                                        const std::map<std::string, KernelStat>& b) {
+    std::map<std::string, KernelStat> d;
+    for (auto [name, s] : a) {
+        if (auto it = b.find(name); it != b.end()) {
+            s.enqueues -= it->second.enqueues;
+            s.totalMs -= it->second.totalMs;
+        }
+        if (s.enqueues > 0)
+            d[name] = s;
+    }
+    return d;
+}
+
+/// GLFW window and Dear ImGui context, torn down in reverse order.
+class Window {
+public:
+    Window(int width, int height, const std::string& title) {
+        glfwSetErrorCallback(onGlfwError);
+        if (!glfwInit())
+            throw Error("keylight view needs a display, and GLFW could not open one (" +
+                        glfwLastError +
+                        "). Run it on a desktop, or headless as `xvfb-run -a keylight view "
+                        "... --script events.json --screenshot out.png`");
+        glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+        glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 0);
+        window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
+        if (!window_) {
+            glfwTerminate();
+            throw Error("keylight view: cannot create an OpenGL 3.0 window (" + glfwLastError +
+                        "); is an OpenGL driver installed (libgl1-mesa-dri)?");
+        }
+        glfwMakeContextCurrent(window_);
+        glfwSwapInterval(1);
+        IMGUI_CHECKVERSION();
+        ImGui::CreateContext();
+        ImGui::GetIO().IniFilename = nullptr; // no imgui.ini next to the user's files
+        ImGui::StyleColorsDark();
+        ImGui_ImplGlfw_InitForOpenGL(window_, true);
+        ImGui_ImplOpenGL3_Init("#version 130");
+        glGenTextures(1, &texture_);
+        glBindTexture(GL_TEXTURE_2D, texture_);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+    ~Window() {
+        glDeleteTextures(1, &texture_);
+        ImGui_ImplOpenGL3_Shutdown();
+        ImGui_ImplGlfw_Shutdown();
+        ImGui::DestroyContext();
+        glfwDestroyWindow(window_);
+        glfwTerminate();
+    }
+    Window(const Window&) = delete;
+    Window& operator=(const Window&) = delete;
+
+    GLFWwindow* handle() const { return window_; }
+    ImTextureID texture() const { return reinterpret_cast<ImTextureID>(std::intptr_t(texture_)); }
+
+    /// Uploads a float RGB image, clamped to [0, 1] and rounded to 8 bits as the PNG writer does.
+    void upload(const Image& image) {
+        pixels_.resize(std::size_t(image.width) * image.height * 4);
+        for (std::size_t i = 0, n = std::size_t(image.width) * image.height; i < n; ++i) {
+            for (int k = 0; k < 3; ++k)
+                pixels_[i * 4 + k] = static_cast<unsigned char>(
+                    std::lround(std::clamp(image.rgb[i * 3 + k], 0.0f, 1.0f) * 255.0f));
+            pixels_[i * 4 + 3] = 255;
+        }
+        glBindTexture(GL_TEXTURE_2D, texture_);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, image.width, image.height, 0, GL_RGBA,
+                     GL_UNSIGNED_BYTE, pixels_.data());
+    }
+
+    /// The window's back buffer (the UI as drawn, before the swap).
+    Image readBack() const {
+        int w, h;
+        glfwGetFramebufferSize(window_, &w, &h);
+        std::vector<unsigned char> px(std::size_t(w) * h * 4);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+        glReadBuffer(GL_BACK);
+        glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
+        Image img(w, h);
+        for (int y = 0; y < h; ++y) // GL rows start at the bottom
+            for (int x = 0; x < w; ++x)
+                for (int k = 0; k < 3; ++k)
+                    img.pixel(x, y)[k] = px[(std::size_t(h - 1 - y) * w + x) * 4 + k] / 255.0f;
+        return img;
+    }
+
+private:
+    GLFWwindow* window_ = nullptr;
+    GLuint texture_ = 0;
+    std::vector<unsigned char> pixels_;
+};
+
+class ViewerApp {
+public:
+    ViewerApp(const ViewerOptions& options, Window& window)
+        : o_(options), window_(window), worker_(options.device, options.sampling),
+          state_(options.initial), home_(options.initial.params), viewFile_(options.viewFile) {
+        if (!o_.script.empty())
+            script_ = loadScript(o_.script);
+        scripted_ = !o_.script.empty() || !o_.screenshot.empty();
+        tfFile_ = fs::exists(state_.transferFunction) ? state_.transferFunction : "";
+        startLoad(state_.volume, loadTf(state_.transferFunction, state_.volume));
+    }
+
+    int run() {
+        while (!glfwWindowShouldClose(window_.handle())) {
+            if (scripted_)
+                glfwPollEvents();
+            else
+                glfwWaitEventsTimeout(1.0 / 30.0);
+            status_ = worker_.status();
+            if (!status_.error.empty() && scripted_)
+                throw Error("keylight view: " + status_.error);
+            takeFrame();
+            const bool done = scripted_ && stepScript();
+
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+            drawPanel();
+            drawImage();
+            if (!scripted_) {
+                handleMouse();
+                handleKeys();
+            }
+            updateRequest();
+            ImGui::Render();
+            int w, h;
+            glfwGetFramebufferSize(window_.handle(), &w, &h);
+            glViewport(0, 0, w, h);
+            glClearColor(0.1f, 0.1f, 0.1f, 1.0f);
+            glClear(GL_COLOR_BUFFER_BIT);
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+            if (status_.loading)
+                ++loadingFrames_;
+            if (done) {
+                if (!o_.windowScreenshot.empty())
+                    writeImage(o_.windowScreenshot, window_.readBack());
+                finishScript();
+                return 0;
+            }
+            glfwSwapBuffers(window_.handle());
+            if (scripted_ && !ready())
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        if (scripted_)
+            throw Error("keylight view: the window was closed before the script finished");
+        return 0;
+    }
+
+private:
+    enum class Drag { None, Orbit, Light, Gizmo };
+
+    // ---- state changes shared by the person and the script -------------------------------
+
+    TransferFunction loadTf(const std::string& spec, const std::string& volume) {
+        return loadTransferFunction(spec.empty() ? o_.defaultTransferFunction(volume) : spec);
+    }
+
+    void startLoad(const std::string& volume, TransferFunction tf) {
+        auto loader = o_.loadVolume;
+        worker_.load([loader, volume] { return loader(volume); }, std::move(tf),
+                     volume.empty() ? "built-in scene" : fs::path(volume).filename().string());
+        requestedKey_.clear();
+        lastFullKey_.clear();
+    }
+
+    /// Makes v the current view, reloading the volume or transfer function if they changed.
+    void applyView(ViewState v) {
+        if (v.transferFunction.empty())
+            v.transferFunction = o_.defaultTransferFunction(v.volume);
+        const bool newVolume = v.volume != state_.volume;
+        if (newVolume || v.transferFunction != state_.transferFunction) {
+            TransferFunction tf = loadTf(v.transferFunction, v.volume);
+            if (newVolume)
+                startLoad(v.volume, std::move(tf));
+            else
+                worker_.setTransferFunction(std::move(tf));
+            requestedKey_.clear();
+            lastFullKey_.clear();
+        }
+        state_ = std::move(v);
+    }
+
+    void press(glm::dvec2 pos, bool shift, bool gizmo) {
+        drag_ = gizmo ? Drag::Gizmo : shift ? Drag::Light : Drag::Orbit;
+        dragLast_ = pos;
+        moved_ = false;
+    }
+
+    void move(glm::dvec2 pos) {
+        const glm::dvec2 d = pos - dragLast_;
+        if (drag_ == Drag::None || (d.x == 0 && d.y == 0))
+            return;
+        RenderParams& p = state_.params;
+        const glm::ivec2 size(p.width, p.height);
+        if (drag_ == Drag::Orbit)
+            orbit(p.camera, d, size);
+        else if (drag_ == Drag::Light)
+            p.keyLight.direction = rotateLightOnImage(p.camera, p.keyLight.direction, d, size);
+        else
+            p.keyLight.direction =
+                rotateLightOnGizmo(p.camera, p.keyLight.direction, dragLast_, pos);
+        dragLast_ = pos;
+        moved_ = true;
+        lastMove_ = seconds();
+    }
+
+    void release() { drag_ = Drag::None; }
+
+    void key(const std::string& k, bool ctrl) {
+        if (ctrl && k == "S") {
+            saveView(viewFile_, state_);
+            message("saved the view to " + viewFile_);
+        } else if (ctrl && k == "O") {
+            applyView(loadView(viewFile_));
+            message("loaded the view from " + viewFile_);
+        } else if (k == "S") {
+            screenshot(nextShotName(), false);
+        } else if (k == "R") {
+            state_.params.camera = home_.camera;
+            state_.params.keyLight = home_.keyLight;
+        } else if (k == "1" || k == "2" || k == "3") {
+            std::string why;
+            if (auto m = toggleCue(state_.params.mode, k[0] - '0', &why))
+                state_.params.mode = *m;
+            else
+                message(std::string("cue ") + "GLO"[k[0] - '1'] + ": " + why);
+        }
+    }
+
+    /// A "set" event: patches the view's JSON, so values are checked exactly as in a view file.
+    void set(const std::string& param, const json& value, const std::string& source) {
+        json j = viewToJson(state_);
+        if (param == "light_scale")
+            j["light_volume"]["scale"] = value;
+        else if (param == "softness" || param == "chroma")
+            j["light_volume"][param] = value;
+        else if (param == "ka" || param == "kd" || param == "ks" || param == "shininess")
+            j["fill_light"][param] = value;
+        else
+            j[param] = value;
+        applyView(viewFromJson(j, source));
+    }
+
+    void screenshot(const std::string& path, bool mayReplace) {
+        if (!mayReplace && fs::exists(path))
+            throw InputError(path + ": exists; not replaced (use --force)");
+        pendingShots_.push_back(path);
+        writePendingShots();
+    }
+
+    std::string nextShotName() const {
+        char name[64];
+        for (int i = 1;; ++i) {
+            std::snprintf(name, sizeof name, "keylight-shot-%03d.png", i);
+            if (!fs::exists(name))
+                return name;
+        }
+    }
+
+    void writePendingShots() {
+        if (pendingShots_.empty() || lastFullKey_ != paramsKey(state_.params))
+            return;
+        for (const auto& path : pendingShots_) {
+            writeImage(path, lastFull_.image);
+            message("wrote " + path);
+        }
+        pendingShots_.clear();
+    }
+
+    void message(const std::string& text) {
+        message_ = text;
+        if (scripted_)
+            std::fprintf(stderr, "keylight view: %s\n", text.c_str());
+    }
+
+    // ---- frames --------------------------------------------------------------------------
+
+    bool interacting() const {
+        const bool dragging = drag_ != Drag::None && moved_ &&
+                              (scripted_ || seconds() - lastMove_ < kRefineAfterStillSeconds);
+        return dragging || widgetActive_;
+    }
+
+    void updateRequest() {
+        const bool preview = interacting();
+        const RenderParams p = preview ? previewParams(state_.params) : state_.params;
+        const std::string k = paramsKey(p);
+        if (k == requestedKey_)
+            return;
+        requestedKey_ = k;
+        lastRequest_ = worker_.render(p, preview);
+    }
+
+    void takeFrame() {
+        std::optional<Frame> f = worker_.takeFrame();
+        if (!f)
+            return;
+        window_.upload(f->image);
+        (f->preview ? previewFrames_ : fullFrames_)++;
+        if (!f->preview) {
+            lastFullKey_ = paramsKey(f->params);
+            lastFull_ = *f;
+        }
+        shown_ = std::move(*f);
+        if (scripted_)
+            writePendingShots();
+        else
+            guarded([&] { writePendingShots(); });
+    }
+
+    /// The worker has rendered everything asked for and the newest frame is on screen.
+    bool ready() const { return status_.idle && status_.lastDone >= lastRequest_; }
+
+    /// Runs the next scripted action once the previous one's frame is shown; true when done.
+    bool stepScript() {
+        // Mid-drag the preview of the last move must be shown; otherwise the full frame.
+        const bool settled = status_.ready && ready() && lastRequest_ > 0 &&
+                             (drag_ != Drag::None || lastFullKey_ == paramsKey(state_.params));
+        if (!settled)
+            return false;
+        if (!scriptStarted_) {
+            scriptStarted_ = true;
+            startTotals_ = worker_.kernelTotals();
+            startFrames_ = {previewFrames_, fullFrames_};
+        }
+        if (next_ < script_.size()) {
+            const Action& a = script_[next_++];
+            try {
+                runAction(a);
+            } catch (const InputError& e) {
+                const std::string what = e.what();
+                throw what.rfind(a.origin, 0) == 0 ? e : InputError(a.origin + ": " + what);
+            }
+            return false;
+        }
+        return pendingShots_.empty();
+    }
+
+    void runAction(const Action& a) {
+        switch (a.kind) {
+        case Action::Kind::Press:
+            press(a.pos, a.shift, a.gizmo);
+            break;
+        case Action::Kind::Move:
+            move(a.pos);
+            break;
+        case Action::Kind::Release:
+            release();
+            break;
+        case Action::Kind::Wheel:
+            zoom(state_.params.camera, a.notches);
+            break;
+        case Action::Kind::Key:
+            key(a.key, a.ctrl);
+            break;
+        case Action::Kind::Set:
+            set(a.param, a.value, a.origin);
+            break;
+        case Action::Kind::SaveView:
+            saveView(a.path, state_);
+            message("saved the view to " + a.path);
+            break;
+        case Action::Kind::LoadView:
+            applyView(loadView(a.path));
+            break;
+        case Action::Kind::Screenshot:
+            screenshot(a.path, o_.force);
+            break;
+        }
+    }
+
+    void finishScript() {
+        if (!o_.screenshot.empty()) {
+            writeImage(o_.screenshot, lastFull_.image);
+            std::fprintf(stderr, "keylight view: wrote %s (%dx%d, %s)\n", o_.screenshot.c_str(),
+                         lastFull_.image.width, lastFull_.image.height,
+                         modeName(lastFull_.params.mode));
+        }
+        const auto totals = worker_.kernelTotals();
+        json stats = {{"frames", {{"preview", previewFrames_}, {"full", fullFrames_}}},
+                      {"script_frames",
+                       {{"preview", previewFrames_ - startFrames_.first},
+                        {"full", fullFrames_ - startFrames_.second}}},
+                      {"kernels", kernelsJson(totals)},
+                      {"script_kernels", kernelsJson(minus(totals, startTotals_))},
+                      {"events", script_.size()},
+                      {"ui_frames_while_loading", loadingFrames_}};
+        std::printf("keylight-view-stats %s\n", stats.dump().c_str());
+        std::fflush(stdout);
+        if (!o_.stats.empty()) {
+            std::ofstream out(o_.stats);
+            out << stats.dump(2) << "\n";
+            if (!out)
+                throw InputError(o_.stats + ": cannot write the statistics");
+        }
+    }
+
+    // ---- drawing and the person's input ----------------------------------------------------
+
+    /// Where the image goes: left of the panel, as large as fits, aspect kept.
+    void imageRect(ImVec2& lo, ImVec2& hi) const {
+        const ImVec2 win = ImGui::GetIO().DisplaySize;
+        const float aw = std::max(1.0f, win.x - kPanelWidth), ah = std::max(1.0f, win.y);
+        const float s = std::min(aw / float(state_.params.width), ah / float(state_.params.height));
+        const float w = s * float(state_.params.width), h = s * float(state_.params.height);
+        lo = ImVec2((aw - w) * 0.5f, (ah - h) * 0.5f);
+        hi = ImVec2(lo.x + w, lo.y + h);
+    }
+
+    glm::dvec2 toImage(ImVec2 screen) const {
+        ImVec2 lo, hi;
+        imageRect(lo, hi);
+        const double s = double(state_.params.width) / std::max(1.0f, hi.x - lo.x);
+        return {(screen.x - lo.x) * s, (screen.y - lo.y) * s};
+    }
+
+    void drawImage() {
+        ImVec2 lo, hi;
+        imageRect(lo, hi);
+        ImDrawList* dl = ImGui::GetBackgroundDrawList();
+        if (shown_.image.width > 0)
+            dl->AddImage(window_.texture(), lo, hi);
+        std::string note;
+        if (status_.loading) {
+            static const char spin[] = "|/-\\";
+            char text[512];
+            std::snprintf(text, sizeof text, "%c loading %s ... %.1f s",
+                          spin[int(status_.loadingSeconds * 8) % 4], status_.what.c_str(),
+                          status_.loadingSeconds);
+            note = text;
+        } else if (!status_.ready && !status_.error.empty()) {
+            note = status_.error;
+        } else if (shown_.image.width == 0) {
+            note = "rendering the first frame ...";
+        } else if (!status_.idle || shown_.preview) {
+            note = shown_.preview ? "preview (1/2 size, 2x step)" : "refining ...";
+        }
+        if (!note.empty()) {
+            const ImVec2 at(lo.x + 8, lo.y + 8);
+            const ImVec2 sz = ImGui::CalcTextSize(note.c_str());
+            dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + sz.x + 4, at.y + sz.y + 2),
+                              IM_COL32(0, 0, 0, 160));
+            dl->AddText(at, IM_COL32(255, 255, 255, 255), note.c_str());
+        }
+    }
+
+    void handleMouse() {
+        const ImGuiIO& io = ImGui::GetIO();
+        ImVec2 lo, hi;
+        imageRect(lo, hi);
+        const ImVec2 m = io.MousePos;
+        const bool overImage =
+            !io.WantCaptureMouse && m.x >= lo.x && m.x < hi.x && m.y >= lo.y && m.y < hi.y;
+        if (drag_ != Drag::Gizmo) {
+            if (overImage && ImGui::IsMouseClicked(ImGuiMouseButton_Left))
+                press(toImage(m), io.KeyShift, false);
+            if (drag_ != Drag::None && ImGui::IsMouseDown(ImGuiMouseButton_Left))
+                move(toImage(m));
+            if (drag_ != Drag::None && !ImGui::IsMouseDown(ImGuiMouseButton_Left))
+                release();
+        }
+        if (overImage && io.MouseWheel != 0.0f)
+            zoom(state_.params.camera, io.MouseWheel);
+    }
+
+    void handleKeys() {
+        const ImGuiIO& io = ImGui::GetIO();
+        if (io.WantCaptureKeyboard)
+            return;
+        const std::pair<int, const char*> keys[] = {{GLFW_KEY_S, "S"}, {GLFW_KEY_R, "R"},
+                                                    {GLFW_KEY_O, "O"}, {GLFW_KEY_1, "1"},
+                                                    {GLFW_KEY_2, "2"}, {GLFW_KEY_3, "3"}};
+        for (const auto& [code, name] : keys)
+            if (ImGui::IsKeyPressed(code, false)) {
+                if (std::string(name) == "O" && !io.KeyCtrl)
+                    continue;
+                guarded([&] { key(name, io.KeyCtrl); });
+            }
+    }
+
+    /// Interactive actions report a user's mistake in the panel instead of ending the viewer.
+    template <class F> void guarded(F&& f) {
+        try {
+            f();
+        } catch (const Error& e) {
+            message(e.what());
+        }
+    }
+
+    bool sliderD(const char* label, double& v, double lo, double hi, const char* fmt = "%.3f",
+                 bool log = false) {
+        return ImGui::SliderScalar(label, ImGuiDataType_Double, &v, &lo, &hi, fmt,
+                                   log ? ImGuiSliderFlags_Logarithmic : 0);
+    }
+
+    void drawGizmo() {
+        RenderParams& p = state_.params;
+        const float size = 120.0f;
+        const ImVec2 at = ImGui::GetCursorScreenPos();
+        ImGui::InvisibleButton("light gizmo", ImVec2(size, size));
+        const ImVec2 c(at.x + size * 0.5f, at.y + size * 0.5f);
+        const float r = size * 0.5f - 6.0f;
+        auto toGizmo = [&](ImVec2 m) { return glm::dvec2((m.x - c.x) / r, -(m.y - c.y) / r); };
+        if (ImGui::IsItemActivated())
+            press(toGizmo(ImGui::GetIO().MousePos), false, true);
+        if (ImGui::IsItemActive() && drag_ == Drag::Gizmo)
+            move(toGizmo(ImGui::GetIO().MousePos));
+        if (ImGui::IsItemDeactivated() && drag_ == Drag::Gizmo)
+            release();
+        ImDrawList* dl = ImGui::GetWindowDrawList();
+        dl->AddCircleFilled(c, r, IM_COL32(50, 55, 65, 255), 48);
+        dl->AddCircle(c, r, IM_COL32(160, 160, 170, 255), 48, 1.5f);
+        dl->AddLine(ImVec2(c.x - r, c.y), ImVec2(c.x + r, c.y), IM_COL32(90, 90, 100, 255));
+        dl->AddLine(ImVec2(c.x, c.y - r), ImVec2(c.x, c.y + r), IM_COL32(90, 90, 100, 255));
+        const GizmoPoint g = lightOnGizmo(p.camera, p.keyLight.direction);
+        const ImVec2 dot(c.x + float(g.xy.x) * r, c.y - float(g.xy.y) * r);
+        dl->AddLine(c, dot, IM_COL32(255, 220, 120, 200), 1.5f);
+        if (g.front)
+            dl->AddCircleFilled(dot, 7.0f, IM_COL32(255, 220, 120, 255));
+        else
+            dl->AddCircle(dot, 7.0f, IM_COL32(255, 220, 120, 255), 16, 2.0f);
+        ImGui::SameLine();
+        ImGui::TextWrapped("Key light: drag the ball (or Shift+drag the image). Filled: in "
+                           "front, ring: behind the volume.");
+    }
+
+    void drawPanel() {
+        const ImVec2 win = ImGui::GetIO().DisplaySize;
+        ImGui::SetNextWindowPos(ImVec2(win.x - kPanelWidth, 0));
+        ImGui::SetNextWindowSize(ImVec2(kPanelWidth, win.y));
+        ImGui::Begin("keylight", nullptr,
+                     ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                         ImGuiWindowFlags_NoCollapse);
+        RenderParams& p = state_.params;
+        ImGui::TextWrapped("%s", status_.what.c_str());
+        if (!status_.device.empty())
+            ImGui::TextDisabled("%s", status_.device.c_str());
+        if (!status_.error.empty())
+            ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", status_.error.c_str());
+        if (shown_.image.width > 0) {
+            ImGui::Text("%s frame %dx%d: %.1f ms", shown_.preview ? "preview" : "full",
+                        shown_.image.width, shown_.image.height, shown_.wallMs);
+            if (ImGui::BeginTable("kernels", 3)) {
+                ImGui::TableSetupColumn("kernel");
+                ImGui::TableSetupColumn("enqueues");
+                ImGui::TableSetupColumn("ms");
+                ImGui::TableHeadersRow();
+                for (const auto& [name, s] : shown_.kernels) {
+                    ImGui::TableNextRow();
+                    ImGui::TableNextColumn();
+                    ImGui::TextUnformatted(name.c_str());
+                    ImGui::TableNextColumn();
+                    ImGui::Text("%llu", (unsigned long long)s.enqueues);
+                    ImGui::TableNextColumn();
+                    ImGui::Text("%.2f", s.totalMs);
+                }
+                ImGui::EndTable();
+            }
+        }
+        ImGui::Separator();
+
+        int mode =
+            int(std::find(allModes().begin(), allModes().end(), p.mode) - allModes().begin());
+        if (ImGui::BeginCombo("mode", modeName(p.mode))) {
+            for (int i = 0; i < int(allModes().size()); ++i)
+                if (ImGui::Selectable(modeName(allModes()[i]), i == mode))
+                    p.mode = allModes()[i];
+            ImGui::EndCombo();
+        }
+        sliderD("c", p.c, -1.0, 1.0);
+        sliderD("k_a", p.fill.ka, 0.0, 2.0);
+        sliderD("k_d", p.fill.kd, 0.0, 2.0);
+        sliderD("k_s", p.fill.ks, 0.0, 2.0);
+        sliderD("shininess", p.fill.shininess, 1.0, 256.0, "%.1f", true);
+        sliderD("softness", p.light.softness, 0.0, 1.0);
+        sliderD("chroma", p.light.chroma, 0.0, 1.0);
+        ImGui::Text("light scale");
+        for (const auto& [label, value] :
+             {std::pair<const char*, double>{"1", 1.0}, {"1/2", 0.5}, {"1/4", 0.25}}) {
+            ImGui::SameLine();
+            if (ImGui::RadioButton(label, p.light.scale == value))
+                p.light.scale = value;
+        }
+        sliderD("step", p.stepScale, 0.125, 4.0, "%.3f", true);
+        double bg[3] = {p.background.x, p.background.y, p.background.z};
+        float bgf[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
+        if (ImGui::ColorEdit3("background", bgf))
+            p.background = glm::dvec3(bgf[0], bgf[1], bgf[2]);
+
+        const std::string tfLabel =
+            state_.transferFunction.empty() ? "(default)" : state_.transferFunction;
+        if (ImGui::BeginCombo("transfer fn", tfLabel.c_str())) {
+            for (const auto& name : builtinTransferFunctionNames())
+                if (ImGui::Selectable(name.c_str(), name == state_.transferFunction))
+                    guarded([&] { setTf(name); });
+            ImGui::EndCombo();
+        }
+        ImGui::InputTextWithHint("##tffile", "ParaView preset .json", &tfFile_);
+        ImGui::SameLine();
+        if (ImGui::Button("load TF"))
+            guarded([&] { setTf(tfFile_); });
+
+        ImGui::Separator();
+        drawGizmo();
+        ImGui::Text("camera az %.1f el %.1f dist %.2f", p.camera.azimuthDeg, p.camera.elevationDeg,
+                    p.camera.distance);
+        const glm::dvec3 w = glm::normalize(p.keyLight.direction);
+        ImGui::Text("light %.3f, %.3f, %.3f", w.x, w.y, w.z);
+
+        ImGui::Separator();
+        ImGui::InputText("view file", &viewFile_);
+        if (ImGui::Button("save (Ctrl+S)"))
+            guarded([&] { key("S", true); });
+        ImGui::SameLine();
+        if (ImGui::Button("load (Ctrl+O)"))
+            guarded([&] { key("O", true); });
+        ImGui::SameLine();
+        if (ImGui::Button("screenshot (S)"))
+            guarded([&] { key("S", false); });
+        ImGui::TextDisabled("drag: orbit, wheel: zoom, R: reset, 1/2/3: GI/L/O");
+        if (!message_.empty())
+            ImGui::TextWrapped("%s", message_.c_str());
+
+        widgetActive_ = ImGui::IsAnyItemActive() && drag_ != Drag::Gizmo;
+        ImGui::End();
+    }
+
+    void setTf(const std::string& spec) {
+        ViewState v = state_;
+        v.transferFunction = spec;
+        applyView(v);
+    }
+
+    const ViewerOptions& o_;
+    Window& window_;
+    RenderWorker worker_;
+    ViewState state_;
+    RenderParams home_;
+    std::string viewFile_, tfFile_, message_;
+
+    std::vector<Action> script_;
+    std::size_t next_ = 0;
+    bool scripted_ = false, scriptStarted_ = false;
+    std::map<std::string, KernelStat> startTotals_;
+    std::pair<long, long> startFrames_{0, 0};
+
+    Drag drag_ = Drag::None;
+    glm::dvec2 dragLast_{0.0};
+    bool moved_ = false, widgetActive_ = false;
+    double lastMove_ = 0;
+
+    WorkerStatus status_;
+    std::string requestedKey_, lastFullKey_;
+    std::uint64_t lastRequest_ = 0;
+    Frame shown_, lastFull_;
+    long previewFrames_ = 0, fullFrames_ = 0;
+    long loadingFrames_ = 0; ///< UI frames drawn while a volume loaded (the UI never froze)
+    std::vector<std::string> pendingShots_;
+};
+
+} // namespace
+
+int runViewer(const ViewerOptions& options) {
+    const int w = options.initial.params.width, h = options.initial.params.height;
+    Window window(w + int(kPanelWidth), std::max(h, kMinWindowHeight), "keylight view");
+    ViewerApp app(options, window);
+    return app.run();
+}
+
+} // namespace keylight::viewer
