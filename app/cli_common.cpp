@@ -91,6 +91,18 @@ SamplingPath DeviceFlags::samplingPath() const {
     return SamplingPath::Auto;
 }
 
+std::string presetForVolume(const std::string& volumePath) {
+    if (volumePath.empty())
+        return "scene";
+    std::string stem = std::filesystem::path(volumePath).stem().string();
+    std::transform(stem.begin(), stem.end(), stem.begin(),
+                   [](unsigned char ch) { return std::tolower(ch); });
+    for (const char* name : {"bonsai", "backpack", "teapot", "head"})
+        if (stem.find(name) != std::string::npos)
+            return name;
+    return "grey";
+}
+
 void checkOutputPath(const std::string& flag, const std::filesystem::path& path, bool force) {
     std::error_code ec;
     if (std::filesystem::exists(path, ec) && !force)

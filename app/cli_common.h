@@ -29,6 +29,10 @@ struct DeviceFlags {
     SamplingPath samplingPath() const;
 };
 
+/// The built-in transfer-function preset a volume file's name suggests ("scene" for the built-in
+/// scene, "grey" when nothing matches).
+std::string presetForVolume(const std::string& volumePath);
+
 /// Refuses to replace an existing file unless force; checks the folder exists.
 void checkOutputPath(const std::string& flag, const std::filesystem::path& path, bool force);
 

@@ -5,6 +5,7 @@
 #include "common/params.h"
 #include "common/scene.h"
 #include "common/transfer_function.h"
+#include "common/view_state.h"
 #include "common/volume_io.h"
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
@@ -59,20 +60,12 @@ struct RenderOptions {
     bool noSkip = false;
     int turntable = 0;
     std::string lights;
+    std::string view;
     DeviceFlags deviceFlags;
+    CLI::App* cmd = nullptr;
+    /// With --view, only flags given on the command line override the saved view.
+    bool use(const char* flag) const { return view.empty() || cmd->count(flag) > 0; }
 };
-
-std::string defaultPreset(const std::string& volumePath) {
-    if (volumePath.empty())
-        return "scene";
-    std::string stem = std::filesystem::path(volumePath).stem().string();
-    std::transform(stem.begin(), stem.end(), stem.begin(),
-                   [](unsigned char ch) { return std::tolower(ch); });
-    for (const char* name : {"bonsai", "backpack", "teapot", "head"})
-        if (stem.find(name) != std::string::npos)
-            return name;
-    return "grey";
-}
 
 Volume loadVolume(const RenderOptions& o) {
     if (o.volume.empty()) {
@@ -115,49 +108,69 @@ Volume loadVolume(const RenderOptions& o) {
     return volume;
 }
 
-RenderParams makeParams(const RenderOptions& o) {
-    RenderParams p;
-    auto mode = parseMode(o.mode);
-    if (!mode)
-        throw InputError("--mode '" + o.mode +
-                         "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
-    p.mode = *mode;
-    p.keyLight.direction = parseVec3("--light", o.light);
-    if (!unitDirection(p.keyLight.direction))
-        throw InputError("--light '" + o.light + "': the direction must not be zero");
-    p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity, "R,G,B");
-    for (int i = 0; i < 3; ++i)
-        checkRange("--light-intensity", p.keyLight.intensity[i], 0.0, 1e6);
-    const glm::dvec3 cam = parseVec3("--camera", o.camera, "AZ,EL,DIST");
-    p.camera.azimuthDeg = cam.x;
-    p.camera.elevationDeg = checkRange("--camera elevation", cam.y, -90.0, 90.0);
-    p.camera.distance = checkRange("--camera distance", cam.z, 1e-3, 1e6);
-    p.camera.fovDeg = checkRange("--fov", o.fov, 0.1, 179.0);
-    p.camera.orthographic = o.ortho;
-    auto up = parseUpAxis(o.up);
-    if (!up)
-        throw InputError("--up '" + o.up + "': expected +x, -x, +y, -y, +z or -z");
-    p.camera.up = *up;
-    const glm::ivec2 size = parseSize("--size", o.size);
-    p.width = size.x;
-    p.height = size.y;
-    p.c = checkRange("--c", o.c, -100.0, 100.0);
-    p.stepScale = checkRange("--step", o.step, 1.0 / 1024.0, 64.0);
-    p.light.scale = checkRange("--light-scale", o.lightScale, 1.0 / 64.0, 1.0);
-    p.light.softness = checkRange("--softness", o.softness, 0.0, 1.0);
-    p.light.chroma = checkRange("--chroma", o.chroma, 0.0, 1.0);
-    p.light.rdrsBeta = checkRange("--beta", o.beta, 0.0, 1.0);
-    p.phaseG = checkRange("--phase-g", o.phaseG, -0.99, 0.99);
-    p.fill.ka = checkRange("--ka", o.ka, 0.0, 100.0);
-    p.fill.kd = checkRange("--kd", o.kd, 0.0, 100.0);
-    p.fill.ks = checkRange("--ks", o.ks, 0.0, 100.0);
-    p.fill.shininess = checkRange("--shininess", o.shininess, 0.0, 10000.0);
+// Defaults (or the --view file), then the flags: with --view only those given override it.
+RenderParams makeParams(const RenderOptions& o, RenderParams p) {
+    if (o.use("--mode")) {
+        auto mode = parseMode(o.mode);
+        if (!mode)
+            throw InputError("--mode '" + o.mode +
+                             "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
+        p.mode = *mode;
+    }
+    if (o.use("--light")) {
+        p.keyLight.direction = parseVec3("--light", o.light);
+        if (!unitDirection(p.keyLight.direction))
+            throw InputError("--light '" + o.light + "': the direction must not be zero");
+    }
+    if (o.use("--light-intensity")) {
+        p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity, "R,G,B");
+        for (int i = 0; i < 3; ++i)
+            checkRange("--light-intensity", p.keyLight.intensity[i], 0.0, 1e6);
+    }
+    if (o.use("--camera")) {
+        const glm::dvec3 cam = parseVec3("--camera", o.camera, "AZ,EL,DIST");
+        p.camera.azimuthDeg = cam.x;
+        p.camera.elevationDeg = checkRange("--camera elevation", cam.y, -90.0, 90.0);
+        p.camera.distance = checkRange("--camera distance", cam.z, 1e-3, 1e6);
+    }
+    if (o.use("--fov"))
+        p.camera.fovDeg = checkRange("--fov", o.fov, 0.1, 179.0);
+    if (o.use("--ortho"))
+        p.camera.orthographic = o.ortho;
+    if (o.use("--up")) {
+        auto up = parseUpAxis(o.up);
+        if (!up)
+            throw InputError("--up '" + o.up + "': expected +x, -x, +y, -y, +z or -z");
+        p.camera.up = *up;
+    }
+    if (o.use("--size")) {
+        const glm::ivec2 size = parseSize("--size", o.size);
+        p.width = size.x;
+        p.height = size.y;
+    }
+    auto number = [&](const char* flag, double value, double lo, double hi, double& target) {
+        if (o.use(flag))
+            target = checkRange(flag, value, lo, hi);
+    };
+    number("--c", o.c, -100.0, 100.0, p.c);
+    number("--step", o.step, 1.0 / 1024.0, 64.0, p.stepScale);
+    number("--light-scale", o.lightScale, 1.0 / 64.0, 1.0, p.light.scale);
+    number("--softness", o.softness, 0.0, 1.0, p.light.softness);
+    number("--chroma", o.chroma, 0.0, 1.0, p.light.chroma);
+    number("--beta", o.beta, 0.0, 1.0, p.light.rdrsBeta);
+    number("--phase-g", o.phaseG, -0.99, 0.99, p.phaseG);
+    number("--ka", o.ka, 0.0, 100.0, p.fill.ka);
+    number("--kd", o.kd, 0.0, 100.0, p.fill.kd);
+    number("--ks", o.ks, 0.0, 100.0, p.fill.ks);
+    number("--shininess", o.shininess, 0.0, 10000.0, p.fill.shininess);
+    number("--early-termination", o.earlyTermination, 0.0, 1.0, p.earlyTermination);
     if (!o.fillPos.empty())
         p.fill.position = parseVec3("--fill-pos", o.fillPos);
-    p.background = parseVec3("--background", o.background, "R,G,B");
-    for (int i = 0; i < 3; ++i)
-        checkRange("--background", p.background[i], 0.0, 1e6);
-    p.earlyTermination = checkRange("--early-termination", o.earlyTermination, 0.0, 1.0);
+    if (o.use("--background")) {
+        p.background = parseVec3("--background", o.background, "R,G,B");
+        for (int i = 0; i < 3; ++i)
+            checkRange("--background", p.background[i], 0.0, 1e6);
+    }
     return p;
 }
 
@@ -221,7 +234,19 @@ void printProfile(ClContext& ctx, double loadMs, double renderMs) {
                 renderMs, ctx.programs().builds());
 }
 
-void runRender(const RenderOptions& o) {
+void runRender(const RenderOptions& given) {
+    // A saved view (keylight view's Ctrl+S) supplies volume, transfer function and parameters;
+    // flags given on the command line override it.
+    RenderOptions o = given;
+    RenderParams base;
+    if (!o.view.empty()) {
+        const ViewState view = loadView(o.view);
+        base = view.params;
+        if (o.volume.empty())
+            o.volume = view.volume;
+        if (o.tf.empty())
+            o.tf = view.transferFunction;
+    }
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point a, Clock::time_point b) {
         return std::chrono::duration<double, std::milli>(b - a).count();
@@ -237,7 +262,7 @@ void runRender(const RenderOptions& o) {
     }
     if (!o.floatOutput.empty() && std::filesystem::path(o.floatOutput).extension() != ".pfm")
         throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
-    const RenderParams params = makeParams(o);
+    const RenderParams params = makeParams(o, base);
     const std::vector<RenderParams> frames = batchFrames(o, params);
     const int count = int(frames.size());
     // Check every output before rendering anything, so a refusal leaves no partial batch.
@@ -257,7 +282,7 @@ void runRender(const RenderOptions& o) {
     const Volume volume = loadVolume(o);
     const TransferFunction tf = [&] {
         if (o.tf.empty())
-            return builtinTransferFunction(defaultPreset(o.volume));
+            return builtinTransferFunction(presetForVolume(o.volume));
         if (!o.tfName.empty())
             return readParaViewTransferFunction(o.tf, o.tfName);
         return loadTransferFunction(o.tf);
@@ -369,6 +394,9 @@ void addRenderCommand(CLI::App& app) {
         ->check(CLI::IsMember({"opencl", "reference"}))
         ->capture_default_str();
     cmd->add_option("--threads", o->threads, "Threads of the reference renderer (0: all)");
+    cmd->add_option("--view", o->view,
+                    "A view saved by `keylight view` (Ctrl+S): volume, transfer function and "
+                    "every parameter; flags given as well override it");
     cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
@@ -378,6 +406,7 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_flag("--no-skip", o->noSkip,
                   "Disable empty-space skipping (same image, slower; for comparisons)");
     o->deviceFlags.add(*cmd);
+    o->cmd = cmd;
     cmd->callback([o] { runRender(*o); });
 }
 

@@ -42,18 +42,6 @@ struct ViewOptions {
 };
 
 /// The preset `keylight render` guesses from a file name.
-std::string presetFor(const std::string& volumePath) {
-    if (volumePath.empty())
-        return "scene";
-    std::string stem = std::filesystem::path(volumePath).stem().string();
-    std::transform(stem.begin(), stem.end(), stem.begin(),
-                   [](unsigned char ch) { return std::tolower(ch); });
-    for (const char* name : {"bonsai", "backpack", "teapot", "head"})
-        if (stem.find(name) != std::string::npos)
-            return name;
-    return "grey";
-}
-
 /// Defaults, then the --view file, then the flags given on the command line.
 ViewState initialView(const ViewOptions& o) {
     ViewState v;
@@ -64,7 +52,7 @@ ViewState initialView(const ViewOptions& o) {
     if (o.given("--tf"))
         v.transferFunction = o.tf;
     if (v.transferFunction.empty()) // saved views name it, so `render --view` needs no guess
-        v.transferFunction = presetFor(v.volume);
+        v.transferFunction = presetForVolume(v.volume);
     RenderParams& p = v.params;
     if (o.given("--size") || o.view.empty()) {
         const glm::ivec2 size = parseSize("--size", o.size);
@@ -120,7 +108,7 @@ void runView(const ViewOptions& o) {
             return makeBuiltinScene(sceneSize);
         return normalize(readVolume(path), window);
     };
-    vo.defaultTransferFunction = presetFor;
+    vo.defaultTransferFunction = presetForVolume;
     vo.viewFile = !o.viewFile.empty() ? o.viewFile
                   : !o.view.empty()   ? o.view
                                       : std::string("keylight-view.json");

@@ -56,34 +56,6 @@ void writeScript(const fs::path& path, const json& events) {
     std::ofstream(path) << events.dump(2);
 }
 
-/// `keylight render` flags for a view, for a binary whose render has no --view yet.
-std::string renderFlags(const ViewState& v) {
-    const RenderParams& p = v.params;
-    std::ostringstream s;
-    s.precision(17);
-    auto vec = [&](glm::dvec3 x) {
-        std::ostringstream t;
-        t.precision(17);
-        t << x.x << "," << x.y << "," << x.z;
-        return t.str();
-    };
-    s << " --mode '" << modeName(p.mode) << "' --camera " << p.camera.azimuthDeg << ","
-      << p.camera.elevationDeg << "," << p.camera.distance << " --fov " << p.camera.fovDeg
-      << (p.camera.orthographic ? " --ortho" : "") << " --up " << upAxisName(p.camera.up)
-      << " --size " << p.width << "x" << p.height << " --step " << p.stepScale << " --c " << p.c
-      << " --phase-g " << p.phaseG << " --background " << vec(p.background)
-      << " --early-termination " << p.earlyTermination << " --light " << vec(p.keyLight.direction)
-      << " --light-intensity " << vec(p.keyLight.intensity) << " --light-scale " << p.light.scale
-      << " --softness " << p.light.softness << " --chroma " << p.light.chroma << " --beta "
-      << p.light.rdrsBeta << " --ka " << p.fill.ka << " --kd " << p.fill.kd << " --ks " << p.fill.ks
-      << " --shininess " << p.fill.shininess << " --tf '" << v.transferFunction << "'";
-    if (p.fill.position)
-        s << " --fill-pos " << vec(*p.fill.position);
-    if (!v.volume.empty())
-        s << " '" << v.volume << "'";
-    return s.str();
-}
-
 json runScript(const fs::path& dir, const json& events, const std::string& extra = "") {
     writeScript(dir / "events.json", events);
     const int code = run("xvfb-run -a " + kBinary + " view" + kSmall + " --script " +
@@ -122,17 +94,14 @@ TEST_CASE("a scripted camera drag gives the frame `keylight render` makes of the
     const ViewState saved = loadView(dir / "saved.json");
     CHECK(saved.params.mode == Mode::GI_O);
     CHECK(saved.params.camera.azimuthDeg != 30.0);
-    run(kBinary + " render --help", dir / "help");
-    const bool hasView = readText(dir / "help.out").find("--view") != std::string::npos;
-    const std::string how =
-        hasView ? " --view " + shellQuote(dir / "saved.json") : renderFlags(saved);
-    REQUIRE(run(kBinary + " render --scene-size 96 --float " + shellQuote(dir / "render.pfm") + how,
+    REQUIRE(run(kBinary + " render --scene-size 96 --float " + shellQuote(dir / "render.pfm") +
+                    " --view " + shellQuote(dir / "saved.json"),
                 dir / "render") == 0);
 
     const DiffMetrics m =
         compareImages(readImage(dir / "viewer.pfm"), readImage(dir / "render.pfm"), 1e-6);
-    std::printf("viewer vs render (%s): max abs %.3g, PSNR %.1f dB, SSIM %.6f\n",
-                hasView ? "render --view" : "render flags", m.maxAbs, m.psnr, m.ssim);
+    std::printf("viewer vs render --view: max abs %.3g, PSNR %.1f dB, SSIM %.6f\n", m.maxAbs,
+                m.psnr, m.ssim);
     // Same device, same parameters, same kernels: identical up to float rounding.
     CHECK(m.maxAbs <= 1e-5);
 }
