@@ -10,27 +10,55 @@
 #include "transfer.clh"
 
 #ifdef KL_CUE_L
+// Central differences of the trilinear sample at u +- one voxel on each axis (M17), times 1/(2s).
+inline float3 kl_gradient(KL_SCALAR_GRID volume, int3 n, float3 u, float3 halfInvSpacing) {
+#ifndef KL_USE_IMAGES
+    // Away from the border the six taps share the centre sample's fractional weights, so they
+    // need only the 2x2x2 centre block plus one layer of 4 voxels on each side of each axis (32
+    // loads instead of 48). The arithmetic is the generic rule's, in the same order.
+    const float3 x = u - 0.5f;
+    if (all(x >= (float3)(1.0f)) && all(x < convert_float3(n - 2))) {
+        const int3 i = convert_int3(floor(x));
+        const float3 w = x - convert_float3(i);
+        const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
+        __global const float* o = volume + (size_t)i.z * sz + (size_t)i.y * sy + (size_t)i.x;
+#define V(dx, dy, dz) o[(dz) * (ptrdiff_t)sz + (dy) * (ptrdiff_t)sy + (dx)]
+#define TRI(ax, ay, az)                                                                            \
+    mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), w.x), mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), w.x), w.y), \
+        mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), w.x),                                    \
+            mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), w.x), w.y),                       \
+        w.z)
+        const float3 grad = (float3)(TRI(1, 0, 0) - TRI(-1, 0, 0), TRI(0, 1, 0) - TRI(0, -1, 0),
+                                     TRI(0, 0, 1) - TRI(0, 0, -1));
+#undef TRI
+#undef V
+        return grad * halfInvSpacing;
+    }
+#endif
+    const float3 grad =
+        (float3)(kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
+                     kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0)),
+                 kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
+                     kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0)),
+                 kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
+                     kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f)));
+    return grad * halfInvSpacing;
+}
+
 // M17/M18: Blinn-Phong with |N.l|; an undefined normal gives k_a + k_d and no specular.
 inline float kl_fill_light(KL_SCALAR_GRID volume, const RaycastParams* p, float3 pos, float3 u,
                            float3 dir) {
-    const float3 du = (float3)(1.0f);
-    const int3 n = p->dims.xyz;
-    const float3 grad =
-        (float3)(kl_sample_scalar(volume, n, u + (float3)(du.x, 0, 0)) -
-                     kl_sample_scalar(volume, n, u - (float3)(du.x, 0, 0)),
-                 kl_sample_scalar(volume, n, u + (float3)(0, du.y, 0)) -
-                     kl_sample_scalar(volume, n, u - (float3)(0, du.y, 0)),
-                 kl_sample_scalar(volume, n, u + (float3)(0, 0, du.z)) -
-                     kl_sample_scalar(volume, n, u - (float3)(0, 0, du.z))) *
-        (0.5f * p->invSpacing.xyz);
+    const float3 grad = kl_gradient(volume, p->dims.xyz, u, 0.5f * p->invSpacing.xyz);
     const float len = length(grad);
     if (len < p->march.w)
         return p->fill.x + p->fill.y;
     const float3 normal = -grad / len;
     const float3 l = normalize(p->fillPos.xyz - pos);
     const float3 h = normalize(l - dir);
-    return p->fill.x + p->fill.y * fabs(dot(normal, l)) +
-           p->fill.z * pow(fmax(dot(normal, h), 0.0f), p->fill.w);
+    const float nh = dot(normal, h);
+    // pow(0, n) is 0 for n > 0: skip the costly pow where the specular lobe is dark anyway.
+    const float specular = nh > 0.0f ? pow(nh, p->fill.w) : (p->fill.w > 0.0f ? 0.0f : 1.0f);
+    return p->fill.x + p->fill.y * fabs(dot(normal, l)) + p->fill.z * specular;
 }
 #endif
 
