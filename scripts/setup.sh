@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs keylight's build and run dependencies (Debian packages only) and builds it into build/.
 # Runs as root with no prompts; safe to run again (apt skips what is installed, the build is
-# incremental). KEYLIGHT_BUILD_DIR and KEYLIGHT_BUILD_TYPE change the defaults.
+# incremental). KEYLIGHT_BUILD_DIR, KEYLIGHT_BUILD_TYPE and KEYLIGHT_EXTRA_CMAKE_ARGS (e.g.
+# -DKEYLIGHT_SANITIZE=ON) change the defaults.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -27,5 +28,6 @@ fi
 
 build_dir=${KEYLIGHT_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
-  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer"
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer" \
+  ${KEYLIGHT_EXTRA_CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$(nproc)"
