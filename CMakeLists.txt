@@ -10,6 +10,7 @@ endif()
 
 option(KEYLIGHT_BUILD_TESTS "Build the test suite" ON)
 option(KEYLIGHT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(KEYLIGHT_FUZZ "Build the libFuzzer parser targets (needs clang; instruments everything)" OFF)
 
 find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -27,6 +28,11 @@ if(KEYLIGHT_SANITIZE)
   target_compile_options(keylight_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
   target_link_options(keylight_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
+if(KEYLIGHT_FUZZ)
+  # Coverage and sanitizers on every library, so the fuzzers see inside the parsers.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_library(keylight_flags INTERFACE)
 target_link_libraries(keylight_flags INTERFACE keylight_warnings keylight_sanitizers)
 
@@ -38,6 +44,10 @@ add_subdirectory(host)
 add_subdirectory(viewer) # optional: configures nothing when GLFW or ImGui is missing
 add_subdirectory(app)
 add_subdirectory(bench)
+
+if(KEYLIGHT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(KEYLIGHT_BUILD_TESTS)
   enable_testing()
