@@ -251,6 +251,9 @@ TransferFunction readParaViewTransferFunction(const fs::path& path, const std::s
         doc = nlohmann::json::parse(in);
     } catch (const nlohmann::json::parse_error& e) {
         throw InputError(path.string() + ": malformed JSON: " + e.what());
+    } catch (const nlohmann::json::exception& e) {
+        // e.g. out_of_range 406: a number too large for a double (found by fuzz_tf_json)
+        throw InputError(path.string() + ": unreadable JSON: " + e.what());
     }
 
     std::vector<const nlohmann::json*> presets;

@@ -255,7 +255,7 @@ ViewState loadView(const std::filesystem::path& path) {
     json j;
     try {
         j = json::parse(in);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) { // parse errors and numbers too large for a double
         throw InputError(path.string() + ": not valid JSON: " + e.what());
     }
     return viewFromJson(j, path.string());

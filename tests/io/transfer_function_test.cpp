@@ -289,3 +289,16 @@ TEST_CASE("built-in presets", "[tf][builtin]") {
                       {"rainbow", "grey", "ct-bone", "scene"});
     requireInputError([] { loadTransferFunction("no-such-preset"); }, {"no-such-preset", "bonsai"});
 }
+
+TEST_CASE("a number too large for a double is an input error and no crash", "[tf]") {
+    // Found by fuzz_tf_json: nlohmann throws out_of_range (406), not parse_error.
+    const auto dir = keylight::test::scratchDir("tf_number_overflow");
+    const auto path = dir / "overflow.json";
+    std::ofstream(path) << R"({"RGBPoints":[0,0,0,0,1e99999,1,1,1]})";
+    try {
+        keylight::readParaViewTransferFunction(path);
+        FAIL("no error for an overflowing number");
+    } catch (const keylight::InputError& e) {
+        CHECK(std::string(e.what()).find("overflow.json") != std::string::npos);
+    }
+}
