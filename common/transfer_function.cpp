@@ -1,6 +1,7 @@
 #include "common/transfer_function.h"
 
 #include "common/error.h"
+#include "common/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,12 +19,6 @@ namespace keylight {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 std::string num(double v) {
     std::ostringstream s;
@@ -182,7 +177,7 @@ TransferFunction parsePreset(const fs::path& file, const nlohmann::json& obj,
             throw InputError(file.string() + ": preset '" + preset +
                              "': \"ColorSpace\" must be a string");
         const std::string space = obj["ColorSpace"].get<std::string>();
-        const std::string s = lower(space);
+        const std::string s = toLower(space);
         if (s == "lab" || s == "diverging" || s == "hsv") {
             std::cerr << "keylight: warning: " << file.string() << ": preset '" << preset
                       << "': ColorSpace '" << space << "' is interpolated in RGB\n";
@@ -229,7 +224,7 @@ TransferFunction parsePreset(const fs::path& file, const nlohmann::json& obj,
     }
 
     if (obj.contains(kDomainKey) && obj[kDomainKey].is_string() &&
-        lower(obj[kDomainKey].get<std::string>()) == "normalized")
+        toLower(obj[kDomainKey].get<std::string>()) == "normalized")
         tf.domain = TfDomain::Normalized;
     return tf;
 }
@@ -490,7 +485,7 @@ TransferFunction builtinTransferFunction(const std::string& name) {
 TransferFunction loadTransferFunction(const std::string& fileOrPreset) {
     std::error_code ec;
     const fs::path p(fileOrPreset);
-    const std::string ext = lower(p.extension().string());
+    const std::string ext = toLower(p.extension().string());
     if (fs::is_regular_file(p, ec) || ext == ".json")
         return readParaViewTransferFunction(p);
     return builtinTransferFunction(fileOrPreset);

@@ -1,6 +1,7 @@
 #include "common/volume_io.h"
 
 #include "common/error.h"
+#include "common/text.h"
 
 #include <algorithm>
 #include <cctype>
@@ -26,12 +27,6 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Small text helpers. Numbers go through from_chars/to_chars so that a user's locale can never
 // turn "1.5" into 1 or write "1,5" into a header.
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 std::string trim(const std::string& s) {
     const char* ws = " \t\r\n\f\v";
@@ -404,7 +399,7 @@ std::optional<VoxelType> nrrdType(const std::string& name) {
         {"float", VoxelType::Float32}};
     // Collapse runs of blanks so "unsigned  short" matches too.
     std::string joined;
-    for (const auto& w : splitWords(lower(name)))
+    for (const auto& w : splitWords(toLower(name)))
         joined += (joined.empty() ? "" : " ") + w;
     const auto it = types.find(joined);
     return it == types.end() ? std::nullopt : std::optional<VoxelType>(it->second);
@@ -567,7 +562,7 @@ RawVolume readNrrd(const fs::path& path) {
         if (colon == std::string::npos)
             fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(line) +
                            " is neither a comment nor 'field: value'");
-        const std::string field = lower(trim(line.substr(0, colon)));
+        const std::string field = toLower(trim(line.substr(0, colon)));
         const std::string value = trim(line.substr(colon + 1));
         const auto where = [&] { return "line " + std::to_string(lineNo) + ": "; };
 
@@ -589,12 +584,12 @@ RawVolume readNrrd(const fs::path& path) {
         } else if (field == "space directions" || field == "spacedirections") {
             directions = parseSpaceDirections(path, value, lineNo);
         } else if (field == "endian") {
-            const std::string e = lower(value);
+            const std::string e = toLower(value);
             if (e != "little" && e != "big")
                 fail(path, where() + "endian '" + value + "'; expected little or big");
             bigEndian = (e == "big");
         } else if (field == "encoding") {
-            const std::string e = lower(value);
+            const std::string e = toLower(value);
             if (e == "raw")
                 gzip = false;
             else if (e == "gzip" || e == "gz")
@@ -724,7 +719,7 @@ const char* metaTypeName(VoxelType t) {
 }
 
 bool parseBool(const fs::path& file, const std::string& key, const std::string& value) {
-    const std::string v = lower(value);
+    const std::string v = toLower(value);
     if (v == "true" || v == "1")
         return true;
     if (v == "false" || v == "0")
@@ -764,12 +759,12 @@ RawVolume readMetaImage(const fs::path& path) {
             fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(text) +
                            " is not 'Key = Value'");
         const std::string key = trim(text.substr(0, eq));
-        const std::string k = lower(key);
+        const std::string k = toLower(key);
         const std::string value = trim(text.substr(eq + 1));
         const auto where = [&] { return "line " + std::to_string(lineNo) + ": "; };
 
         if (k == "objecttype") {
-            if (lower(value) != "image")
+            if (toLower(value) != "image")
                 fail(path, where() + "ObjectType = " + value + "; expected Image");
         } else if (k == "ndims") {
             long long n;
@@ -848,8 +843,8 @@ RawVolume readMetaImage(const fs::path& path) {
 
     fs::path data = path;
     std::uint64_t offset = localOffset;
-    if (lower(*dataFile) != "local") {
-        if (lower(*dataFile).rfind("list", 0) == 0 || dataFile->find('%') != std::string::npos ||
+    if (toLower(*dataFile) != "local") {
+        if (toLower(*dataFile).rfind("list", 0) == 0 || dataFile->find('%') != std::string::npos ||
             splitWords(*dataFile).size() > 1)
             fail(path, "ElementDataFile = " + *dataFile +
                            ": multi-file data (LIST or a pattern) is not supported; expected LOCAL "
@@ -899,7 +894,7 @@ RawVolume readRaw(const fs::path& path, const RawLayout& layout) {
 }
 
 RawVolume readVolume(const fs::path& path, const std::optional<RawLayout>& rawLayout) {
-    const std::string ext = lower(path.extension().string());
+    const std::string ext = toLower(path.extension().string());
     if (ext == ".nrrd" || ext == ".nhdr")
         return readNrrd(path);
     if (ext == ".mha" || ext == ".mhd")
@@ -927,7 +922,7 @@ std::string joinSpacing(glm::dvec3 s) {
 
 void writeNrrd(const fs::path& path, const RawVolume& volume, Compression compression) {
     checkVolumeBytes(path, volume);
-    const std::string ext = lower(path.extension().string());
+    const std::string ext = toLower(path.extension().string());
     if (ext != ".nrrd" && ext != ".nhdr")
         fail(path, "a NRRD file name must end in .nrrd (attached) or .nhdr (detached)");
     const bool gzip = compression == Compression::Gzip;
@@ -964,7 +959,7 @@ void writeNrrd(const fs::path& path, const RawVolume& volume, Compression compre
 
 void writeMetaImage(const fs::path& path, const RawVolume& volume, Compression compression) {
     checkVolumeBytes(path, volume);
-    const std::string ext = lower(path.extension().string());
+    const std::string ext = toLower(path.extension().string());
     if (ext != ".mha" && ext != ".mhd")
         fail(path, "a MetaImage file name must end in .mha (attached) or .mhd (detached)");
     const bool compressed = compression == Compression::Gzip;

@@ -1,6 +1,7 @@
 #include "host/device.h"
 
 #include "common/error.h"
+#include "common/text.h"
 #include "host/cl_error.h"
 
 #include <algorithm>
@@ -9,11 +10,6 @@
 #include <sstream>
 
 namespace keylight {
-
-static std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-    return s;
-}
 
 std::vector<DeviceInfo> listDevices() {
     std::vector<DeviceInfo> out;
@@ -96,10 +92,10 @@ DeviceInfo chooseDevice(const std::string& specIn) {
                     return d;
     }
     if (!digits) {
-        const std::string key = lower(spec);
+        const std::string key = toLower(spec);
         for (const auto& d : devices)
-            if (lower(d.deviceName).find(key) != std::string::npos ||
-                lower(d.platformName).find(key) != std::string::npos)
+            if (toLower(d.deviceName).find(key) != std::string::npos ||
+                toLower(d.platformName).find(key) != std::string::npos)
                 return d;
     }
     throw InputError(from + " '" + spec +
@@ -116,7 +112,7 @@ ClContext::ClContext(const DeviceInfo& device, SamplingPath sampling) : info_(de
     programs_ = ProgramCache(context_, device.device);
     if (sampling == SamplingPath::Auto) {
         if (const char* env = std::getenv("KEYLIGHT_SAMPLING")) {
-            const std::string v = lower(env);
+            const std::string v = toLower(env);
             if (v == "image")
                 sampling = SamplingPath::Image;
             else if (v == "buffer")
