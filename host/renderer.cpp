@@ -153,8 +153,12 @@ Image Renderer::render(const RenderParams& params) {
         imageBuffer_ = allocate(bytes, "the image");
         imageBytes_ = bytes;
     }
-    // Kernels are built once per option set by the program cache; the wrapper is cheap.
-    RaycastKernel raycast(*ctx_, params.mode, params.camera.orthographic, skipEmpty_);
+    // One kernel object per option set, kept across frames (the program cache builds each once).
+    auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
+                                                   ctx_->usesImages(), skipEmpty_)];
+    if (!raycast)
+        raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
+                                                  skipEmpty_);
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);
@@ -166,7 +170,7 @@ Image Renderer::render(const RenderParams& params) {
     const cl::Memory& light = !cues.lightVolume ? dummy
                               : images          ? static_cast<const cl::Memory&>(lightImage_)
                                                 : static_cast<const cl::Memory&>(lightBuffer_);
-    raycast(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp);
+    (*raycast)(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp);
 
     std::vector<cl_float4> pixels(std::size_t(params.width) * params.height);
     withClErrors("reading the image", [&] {

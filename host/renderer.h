@@ -8,6 +8,7 @@
 #include "host/device.h"
 #include "host/empty_space.h"
 #include "host/light_volume.h"
+#include "host/raycast.h"
 
 #include <glm/glm.hpp>
 #include <map>
@@ -75,6 +76,7 @@ private:
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
     std::map<std::pair<bool, bool>, std::unique_ptr<LightPropagationKernels>> lightKernels_;
+    std::map<std::string, std::unique_ptr<RaycastKernel>> raycastKernels_; ///< by build options
     MinMaxGrid minMax_;
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
