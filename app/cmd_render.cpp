@@ -43,6 +43,7 @@ struct RenderOptions {
     double softness = 1.0;
     double chroma = 0.5;
     double beta = 0.5;
+    std::string axisBlend = "on";
     double phaseG = 0.0;
     double ka = 0.4, kd = 0.6, ks = 0.2, shininess = 32.0;
     std::string fillPos;
@@ -158,6 +159,11 @@ RenderParams makeParams(const RenderOptions& o, RenderParams p) {
     number("--softness", o.softness, 0.0, 1.0, p.light.softness);
     number("--chroma", o.chroma, 0.0, 1.0, p.light.chroma);
     number("--beta", o.beta, 0.0, 1.0, p.light.rdrsBeta);
+    if (o.use("--axis-blend")) {
+        if (o.axisBlend != "on" && o.axisBlend != "off")
+            throw InputError("--axis-blend '" + o.axisBlend + "': expected on or off");
+        p.light.axisBlend = o.axisBlend == "on";
+    }
     number("--phase-g", o.phaseG, -0.99, 0.99, p.phaseG);
     number("--ka", o.ka, 0.0, 100.0, p.fill.ka);
     number("--kd", o.kd, 0.0, 100.0, p.fill.kd);
@@ -223,11 +229,17 @@ void printProfile(ClContext& ctx, double loadMs, double renderMs) {
     std::printf("%-16s %9s %12s %14s\n", "kernel", "enqueues", "total ms", "ms/enqueue");
     double total = 0.0;
     for (const auto& [name, stat] : ctx.kernelStats()) {
+        if (stat.step)
+            continue;
         std::printf("%-16s %9llu %12.3f %14.4f\n", name.c_str(), (unsigned long long)stat.enqueues,
                     stat.totalMs, stat.totalMs / double(std::max<std::uint64_t>(stat.enqueues, 1)));
         total += stat.totalMs;
     }
     std::printf("%-16s %9s %12.3f\n", "all kernels", "", total);
+    for (const auto& [name, stat] : ctx.kernelStats())
+        if (stat.step)
+            std::printf("%-16s %9llu   (host step)\n", name.c_str(),
+                        (unsigned long long)stat.enqueues);
     std::printf("uploads: %llu (%.1f MiB); volume load %.1f ms; frame wall time %.1f ms "
                 "(includes kernel builds: %zu programs)\n",
                 (unsigned long long)ctx.uploads(), double(ctx.uploadBytes()) / (1 << 20), loadMs,
@@ -368,6 +380,10 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--chroma", o->chroma, "Chromatic attenuation chi in [0, 1]")
         ->capture_default_str();
     cmd->add_option("--beta", o->beta, "RDRS10 scattered share beta in [0, 1]")
+        ->capture_default_str();
+    cmd->add_option("--axis-blend", o->axisBlend,
+                    "Blend the light sweeps of the axes nearest the key light (on, off): no "
+                    "popping where the sweep axis switches")
         ->capture_default_str();
     cmd->add_option("--phase-g", o->phaseG, "Henyey-Greenstein g of the phase function")
         ->capture_default_str();

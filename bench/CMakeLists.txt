@@ -6,6 +6,7 @@ add_library(keylight_bench STATIC
   plot.cpp
   table1.cpp
   latency.cpp
+  popping.cpp
   error_sweep.cpp
   scaling.cpp
   ceiling.cpp)

@@ -19,6 +19,8 @@ const char* partName(Part part) {
         return "scaling";
     case Part::Ceiling:
         return "ceiling";
+    case Part::Popping:
+        return "popping";
     }
     return "?";
 }
@@ -31,8 +33,8 @@ std::optional<Part> parsePart(const std::string& name) {
 }
 
 const std::vector<Part>& allParts() {
-    static const std::vector<Part> parts = {Part::Table1, Part::Latency, Part::Error, Part::Scaling,
-                                            Part::Ceiling};
+    static const std::vector<Part> parts = {Part::Table1,  Part::Latency, Part::Error,
+                                            Part::Scaling, Part::Ceiling, Part::Popping};
     return parts;
 }
 
@@ -88,6 +90,9 @@ void run(const Options& options) {
             break;
         case Part::Ceiling:
             all["ceiling"] = runCeiling(bench);
+            break;
+        case Part::Popping:
+            all["popping"] = runPopping(bench);
             break;
         }
         std::fflush(stdout);

@@ -33,6 +33,8 @@ static bool startsWith(const std::string& s, const char* prefix) {
 StageMs stageTimes(const ClContext& ctx) {
     StageMs s;
     for (const auto& [name, stat] : ctx.kernelStats()) {
+        if (stat.step) // a host step (countStep), not a kernel
+            continue;
         if (name == "raycast") {
             s.raycast += stat.totalMs;
             s.raycastEnqueues += stat.enqueues;

@@ -56,6 +56,9 @@ struct LightVolumeParams {
     double softness = 1.0; ///< sigma of M13: 1 full 3x3 binomial blur, 0 one tap
     double chroma = 0.5;   ///< chi of M14
     double rdrsBeta = 0.5; ///< beta of M15
+    /// Blend the sweeps of the axes closest to the light so that the light volume does not pop
+    /// where the dominant axis switches (docs/model.md "Axis blending"); false: one sweep (M11).
+    bool axisBlend = true;
 };
 
 /// Fill light, Blinn-Phong with |N.l| (M18).

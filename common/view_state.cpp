@@ -136,7 +136,8 @@ json viewToJson(const ViewState& state) {
     j["light_volume"] = {{"scale", p.light.scale},
                          {"softness", p.light.softness},
                          {"chroma", p.light.chroma},
-                         {"rdrs_beta", p.light.rdrsBeta}};
+                         {"rdrs_beta", p.light.rdrsBeta},
+                         {"axis_blend", p.light.axisBlend}};
     j["fill_light"] = {{"ka", p.fill.ka},
                        {"kd", p.fill.kd},
                        {"ks", p.fill.ks},
@@ -218,6 +219,7 @@ ViewState viewFromJson(const json& j, const std::string& source) {
         r.number("softness", p.light.softness, 0.0, 1.0);
         r.number("chroma", p.light.chroma, 0.0, 1.0);
         r.number("rdrs_beta", p.light.rdrsBeta, 0.0, 1.0);
+        r.boolean("axis_blend", p.light.axisBlend);
         r.finish();
     }
     if (const json* fill = top.find("fill_light")) {

@@ -151,6 +151,12 @@ void ClContext::enqueue(const std::string& name, cl::Kernel& kernel, cl::NDRange
     pending_.emplace_back(name, event);
 }
 
+void ClContext::countStep(const std::string& name) {
+    KernelStat& s = stats_[name];
+    s.step = true;
+    ++s.enqueues;
+}
+
 void ClContext::countUpload(std::uint64_t bytes) {
     ++uploads_;
     uploadBytes_ += bytes;

@@ -40,10 +40,13 @@ enum class SamplingPath {
     Image   ///< 3D images with hardware linear filtering
 };
 
-/// Per-kernel counts and times, from the profiling events of every named enqueue.
+/// Per-kernel counts and times, from the profiling events of every named enqueue; or, for a
+/// host step counted with countStep (e.g. "light_volume": one per light volume built, however
+/// many sweeps it takes), just how often it ran.
 struct KernelStat {
     std::uint64_t enqueues = 0;
     double totalMs = 0.0; ///< sum of (end - start) of the resolved events
+    bool step = false;    ///< a countStep entry, not a kernel
 };
 
 /// Context, profiling queue, program cache and the statistics of one device.
@@ -64,6 +67,8 @@ public:
     /// Counts a host<->device transfer of `bytes` (uploads and downloads are counted apart).
     void countUpload(std::uint64_t bytes);
     void countDownload(std::uint64_t bytes);
+    /// Counts one run of a host step that is not a kernel, kept with the kernels' statistics.
+    void countStep(const std::string& name);
 
     /// Waits for the queue and folds the pending events' times into the statistics.
     void finish();

@@ -4,6 +4,7 @@
 #include "host/cl_error.h"
 #include "host/empty_space.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace keylight {
@@ -14,23 +15,41 @@ static cl_int4 unitAxis(int axis) {
     return v;
 }
 
-SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
-                    const LightVolumeParams& lp, int transferSize) {
+namespace {
+
+// Unit light direction and the light grid's index-space direction (M11). Both renderers share
+// unitDirection(), so they pick the same axis even one ulp from a tie.
+struct SweepFrame {
+    glm::dvec3 omega, cell, w;
+    glm::ivec3 lightDims;
+};
+
+SweepFrame sweepFrame(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
+                      const LightVolumeParams& lp) {
     const auto unit = unitDirection(light.direction);
     if (!unit)
         throw InputError("key light direction must be a finite non-zero vector");
-    const glm::dvec3 omega = *unit;
-    SweepPlan plan;
-    plan.lightDims = lightGridDims(dataDims, lp.scale);
-    const glm::dvec3 extent = glm::dvec3(dataDims) * spacing;
-    const glm::dvec3 cell = extent / glm::dvec3(plan.lightDims);
-    // Index-space direction (M11) of the unit direction, so that both renderers, which share
-    // unitDirection(), pick the same axis even one ulp from a tie.
-    const glm::dvec3 w = omega / cell;
+    SweepFrame f;
+    f.omega = *unit;
+    f.lightDims = lightGridDims(dataDims, lp.scale);
+    f.cell = glm::dvec3(dataDims) * spacing / glm::dvec3(f.lightDims);
+    f.w = f.omega / f.cell;
+    return f;
+}
+
+int dominantAxis(glm::dvec3 w) {
     int k = 0;
     for (int i = 1; i < 3; ++i)
         if (std::abs(w[i]) > std::abs(w[k]))
-            k = i;
+            k = i; // strict: ties go to the lowest axis index
+    return k;
+}
+
+SweepPlan planAlong(const SweepFrame& f, int k, glm::ivec3 dataDims, glm::dvec3 spacing,
+                    const KeyLight& light, const LightVolumeParams& lp, int transferSize) {
+    const glm::dvec3 omega = f.omega, cell = f.cell, w = f.w;
+    SweepPlan plan;
+    plan.lightDims = f.lightDims;
     plan.axisK = k;
     plan.axisU = k == 0 ? 1 : 0;
     plan.axisV = k == 2 ? 1 : 2;
@@ -64,8 +83,46 @@ SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& lig
         {float(light.intensity.x), float(light.intensity.y), float(light.intensity.z), 1.0f}};
     p.offset = {
         {float(plan.offset.x), float(plan.offset.y), float(plan.pathRatio), float(lp.chroma)}};
-    p.mix = {{float(lp.rdrsBeta), 0.0f, 0.0f, 0.0f}};
+    p.mix = {{float(lp.rdrsBeta), 1.0f, 0.0f, 0.0f}};
     return plan;
+}
+
+} // namespace
+
+glm::dvec3 axisBlendWeights(glm::dvec3 w) {
+    constexpr double rho0 = 0.75; // docs/model.md "Axis blending"
+    const glm::dvec3 a = glm::abs(w);
+    const double largest = std::max(a.x, std::max(a.y, a.z));
+    glm::dvec3 s(0.0);
+    for (int i = 0; i < 3; ++i) {
+        const double x = std::clamp((a[i] / largest - rho0) / (1.0 - rho0), 0.0, 1.0);
+        s[i] = x * x * (3.0 - 2.0 * x);
+    }
+    return s / (s.x + s.y + s.z);
+}
+
+SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
+                    const LightVolumeParams& lp, int transferSize) {
+    const SweepFrame f = sweepFrame(dataDims, spacing, light, lp);
+    return planAlong(f, dominantAxis(f.w), dataDims, spacing, light, lp, transferSize);
+}
+
+std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
+                                  const LightVolumeParams& lp, int transferSize) {
+    const SweepFrame f = sweepFrame(dataDims, spacing, light, lp);
+    if (!lp.axisBlend)
+        return {planAlong(f, dominantAxis(f.w), dataDims, spacing, light, lp, transferSize)};
+    const glm::dvec3 weights = axisBlendWeights(f.w);
+    std::vector<SweepPlan> plans;
+    for (int k = 0; k < 3; ++k) {
+        if (weights[k] <= 0.0)
+            continue;
+        SweepPlan plan = planAlong(f, k, dataDims, spacing, light, lp, transferSize);
+        plan.weight = weights[k];
+        plan.params.mix.s[1] = float(weights[k]);
+        plans.push_back(plan);
+    }
+    return plans;
 }
 
 LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty)
@@ -80,11 +137,13 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
     gather_ = ctx.programs().kernel("light_propagation.cl", "light_gather", options);
 }
 
-void LightPropagationKernels::sweep(const SweepPlan& plan, const cl::Memory& volume,
-                                    const cl::Buffer& transfer, const cl::Buffer& occupancy,
-                                    glm::ivec3 bricks, cl::Buffer slices[2],
-                                    const cl::Buffer& product, const cl::Buffer& light) {
+void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
+                                    const cl::Memory& volume, const cl::Buffer& transfer,
+                                    const cl::Buffer& occupancy, glm::ivec3 bricks,
+                                    cl::Buffer slices[2], const cl::Buffer& product,
+                                    const cl::Buffer& light) {
     LightParams p = plan.params;
+    p.mix.s[2] = accumulate ? 1.0f : 0.0f;
     p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
     const cl::NDRange local(8, 8);

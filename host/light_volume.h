@@ -5,6 +5,7 @@
 #include "kernels/shared_types.clh"
 
 #include <glm/glm.hpp>
+#include <vector>
 
 namespace keylight {
 
@@ -16,22 +17,34 @@ struct SweepPlan {
     int direction = 1;      ///< +1 increasing k-index, -1 decreasing
     glm::dvec2 offset{0.0}; ///< (o_u, o_v) in cells per slice
     double pathRatio = 1.0; ///< Delta_l / Delta0
-    LightParams params{};   ///< everything but the slice indices
+    double weight = 1.0;    ///< share W_k of this sweep in the light volume (axis blending)
+    LightParams params{};   ///< everything but the slice indices and the blending flag
 };
 
-/// Plans the sweep (M11, M14); throws InputError if the light direction is zero or not finite.
+/// Plans the single sweep along the dominant axis (M11, M14), ignoring params.axisBlend; throws
+/// InputError if the light direction is zero or not finite.
 SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
                     const LightVolumeParams& params, int transferSize);
+
+/// The sweeps whose weighted sum is the light volume: planSweep's alone, or with
+/// params.axisBlend one per axis of non-zero weight (docs/model.md "Axis blending"), weights
+/// summing to 1, in increasing axis order.
+std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
+                                  const LightVolumeParams& params, int transferSize);
+
+/// Axis-blending weights W_i for an index-space light direction (zero where an axis is not swept).
+glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 
 class LightPropagationKernels {
 public:
     LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty);
     /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). slices: two buffers of at least
     /// m_u*m_v float4; product: at least (m_u+2)*(m_v+2) float4.
-    /// occupancy: one byte per brick (empty-space skipping), bricks its size.
-    void sweep(const SweepPlan& plan, const cl::Memory& volume, const cl::Buffer& transfer,
-               const cl::Buffer& occupancy, glm::ivec3 bricks, cl::Buffer slices[2],
-               const cl::Buffer& product, const cl::Buffer& light);
+    /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
+    /// plan.weight times this sweep's light to `light` instead of overwriting it.
+    void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
+               const cl::Buffer& transfer, const cl::Buffer& occupancy, glm::ivec3 bricks,
+               cl::Buffer slices[2], const cl::Buffer& product, const cl::Buffer& light);
 
 private:
     ClContext& ctx_;

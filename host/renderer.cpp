@@ -12,7 +12,7 @@ namespace keylight {
 bool Renderer::LightKey::operator==(const LightKey& o) const {
     return direction == o.direction && intensity == o.intensity && scale == o.scale &&
            softness == o.softness && chroma == o.chroma && beta == o.beta && rdrs10 == o.rdrs10 &&
-           transferVersion == o.transferVersion;
+           axisBlend == o.axisBlend && transferVersion == o.transferVersion;
 }
 
 Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const TransferFunction& tf)
@@ -107,13 +107,14 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
                        params.light.chroma,
                        rdrs10 ? params.light.rdrsBeta : 0.0,
                        rdrs10,
+                       params.light.axisBlend,
                        transferVersion_};
     if (lightKey_ && *lightKey_ == key)
         return;
-    const SweepPlan plan =
-        planSweep(dims_, spacing_, params.keyLight, params.light, kTransferTableSize);
-    if (plan.lightDims != lightDims_) {
-        const glm::ivec3 m = plan.lightDims;
+    const std::vector<SweepPlan> plans =
+        planSweeps(dims_, spacing_, params.keyLight, params.light, kTransferTableSize);
+    if (plans.front().lightDims != lightDims_) {
+        const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
             allocate(std::size_t(m.x) * m.y * m.z * sizeof(cl_float4), "the light volume");
         const std::size_t maxSlice =
@@ -129,8 +130,11 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_);
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
-    kernels->sweep(plan, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims, sliceBuffers_,
-                   productBuffer_, lightBuffer_);
+    ctx_->countStep("light_volume");
+    // Axis blending: the first sweep writes its share of L, the others add theirs.
+    for (std::size_t i = 0; i < plans.size(); ++i)
+        kernels->sweep(plans[i], i > 0, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims,
+                       sliceBuffers_, productBuffer_, lightBuffer_);
     if (ctx_->usesImages())
         lightImage_ = imageFromBuffer(lightBuffer_, lightDims_, true, "the light volume");
     lightKey_ = key;

@@ -48,7 +48,7 @@ private:
     struct LightKey {
         glm::dvec3 direction, intensity;
         double scale, softness, chroma, beta;
-        bool rdrs10;
+        bool rdrs10, axisBlend;
         std::uint64_t transferVersion;
         bool operator==(const LightKey& o) const;
     };

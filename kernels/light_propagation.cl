@@ -5,7 +5,9 @@
 //    product is computed once instead of 9 times, with the same value.
 //  light_gather: L_K(a, b) = sum_t w_t P(a + t_u, b + t_v), written to the next slice and the volume.
 // Slice buffers: m_u * m_v float4, u fastest: rgb = scattered light S, w = RDRS10 direct factor d.
-// Light volume: m.x * m.y * m.z float4 (rgb = L), x fastest.
+// Light volume: m.x * m.y * m.z float4 (rgb = L), x fastest. With axis blending (docs/model.md)
+// each sweep adds its weight times its light to the volume: p.mix.y = weight, p.mix.z = 1 when the
+// volume already holds an earlier sweep (else it is overwritten).
 // Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the data from an image;
 // KL_SKIP_EMPTY skips sampling in bricks the occupancy grid marks empty.
 #include "sampling.clh"
@@ -18,13 +20,20 @@ inline size_t kl_light_index(const LightParams* p, int a, int b, int k) {
            (size_t)c.x;
 }
 
+// Stores this sweep's share of L at cell (a, b) of slice p->slice.z.
+inline void kl_store_light(__global float4* light, const LightParams* p, int a, int b, float3 l) {
+    const size_t i = kl_light_index(p, a, b, p->slice.z);
+    const float3 share = p->mix.y * l;
+    light[i] = (float4)(p->mix.z != 0.0f ? light[i].xyz + share : share, 1.0f);
+}
+
 // Entry slice: unattenuated light I everywhere (M12).
 __kernel void light_entry(__global float4* slice, __global float4* light, LightParams p) {
     const int a = get_global_id(0), b = get_global_id(1);
     if (a >= p.slice.x || b >= p.slice.y)
         return;
     slice[(size_t)b * (size_t)p.slice.x + (size_t)a] = (float4)(p.intensity.xyz, 1.0f);
-    light[kl_light_index(&p, a, b, p.slice.z)] = (float4)(p.intensity.xyz, 1.0f);
+    kl_store_light(light, &p, a, b, p.intensity.xyz);
 }
 
 // Bilinear read of the previous slice; corners outside the slice read the border (I, 1) (M12).
@@ -97,5 +106,5 @@ __kernel void light_gather(__global const float4* product, __global float4* next
 #else
     const float3 l = s;
 #endif
-    light[kl_light_index(&p, a, b, p.slice.z)] = (float4)(l, 1.0f);
+    kl_store_light(light, &p, a, b, l);
 }

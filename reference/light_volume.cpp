@@ -5,6 +5,7 @@
 #include "reference/detail.h"
 #include "reference/reference_renderer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -22,12 +23,35 @@ struct Sweep {
     double lengthRatio = 1;  ///< Delta_l / Delta0
 };
 
-Sweep makeSweep(const GridGeometry& grid, const glm::dvec3& omega, double referenceStep) {
+// The axis of the single sweep (M11): largest |w_i|, ties to the lowest index.
+int dominantAxis(const glm::dvec3& w) {
+    int k = 0;
+    for (int a = 1; a < 3; ++a)
+        if (std::abs(w[a]) > std::abs(w[k]))
+            k = a; // strict: ties go to the lowest axis index
+    return k;
+}
+
+// Axis blending (docs/model.md): s_i = smoothstep((r_i - rho0) / (1 - rho0)), r_i = |w_i| / max|w|,
+// W_i = s_i / sum s.
+glm::dvec3 blendWeights(const glm::dvec3& w) {
+    const double rho0 = 0.75;
+    const double largest = std::max({std::abs(w.x), std::abs(w.y), std::abs(w.z)});
+    glm::dvec3 s;
+    double sum = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        double x = (std::abs(w[i]) / largest - rho0) / (1.0 - rho0);
+        x = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);
+        s[i] = x * x * (3.0 - 2.0 * x);
+        sum += s[i];
+    }
+    return s / sum;
+}
+
+Sweep makeSweep(const GridGeometry& grid, const glm::dvec3& omega, double referenceStep, int k) {
     Sweep s;
     const glm::dvec3 w = omega / grid.cell;
-    for (int a = 1; a < 3; ++a)
-        if (std::abs(w[a]) > std::abs(w[s.k]))
-            s.k = a; // strict: ties go to the lowest axis index
+    s.k = k;
     s.u = s.k == 0 ? 1 : 0;
     s.v = s.k == 2 ? 1 : 2;
     s.offset = {w[s.u] / std::abs(w[s.k]), w[s.v] / std::abs(w[s.k])};
@@ -95,22 +119,11 @@ double binomial(int t) {
     return t == 0 ? 2.0 : 1.0;
 }
 
-} // namespace
-
-LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTable,
-                        const KeyLight& keyLight, const LightVolumeParams& params,
-                        Propagation propagation, int threads) {
-    detail::checkVolume(volume);
-    detail::checkTable(tfTable);
-    const auto unit = unitDirection(keyLight.direction);
-    KEYLIGHT_CHECK(unit.has_value(), "reference light volume: zero or non-finite direction");
-
-    const Medium medium{volume, tfTable, detail::dataGrid(volume),
-                        detail::lightGrid(volume, params.scale), params.chroma};
+// One sweep along s.k: L of every light cell (M12-M15).
+std::vector<glm::dvec3> sweepLight(const Medium& medium, const Sweep& s,
+                                   const glm::dvec3& intensity, const LightVolumeParams& params,
+                                   Propagation propagation, int threads) {
     const GridGeometry& grid = medium.light;
-    const glm::dvec3 omega = *unit;
-    const glm::dvec3 intensity = keyLight.intensity;
-    const Sweep s = makeSweep(grid, omega, volume.referenceStep());
     const int mk = grid.dims[s.k], mu = grid.dims[s.u], mv = grid.dims[s.v];
     const bool rdrs10 = propagation == Propagation::RDRS10;
     const double beta = params.rdrsBeta;
@@ -121,9 +134,7 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
             weight[tu + 1][tv + 1] = params.softness * binomial(tu) * binomial(tv) / 16.0 +
                                      (1.0 - params.softness) * (tu == 0 && tv == 0 ? 1.0 : 0.0);
 
-    LightVolume result;
-    result.dims = grid.dims;
-    result.L.assign(std::size_t(grid.dims.x) * grid.dims.y * grid.dims.z, intensity);
+    std::vector<glm::dvec3> L(std::size_t(grid.dims.x) * grid.dims.y * grid.dims.z, intensity);
 
     auto store = [&](int slice, const Slice& scattered, const Slice& direct) {
         for (int b = 0; b < mv; ++b)
@@ -133,7 +144,7 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
                 cell[s.u] = a;
                 cell[s.v] = b;
                 const std::size_t i = std::size_t(b) * mu + a;
-                result.L[grid.index(cell.x, cell.y, cell.z)] =
+                L[grid.index(cell.x, cell.y, cell.z)] =
                     rdrs10 ? (1.0 - beta) * direct.values[i] + beta * scattered.values[i]
                            : scattered.values[i];
             }
@@ -184,6 +195,43 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
         std::swap(prevS, curS);
         std::swap(prevD, curD);
         prevSlice = slice;
+    }
+    return L;
+}
+
+} // namespace
+
+LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+                        const KeyLight& keyLight, const LightVolumeParams& params,
+                        Propagation propagation, int threads) {
+    detail::checkVolume(volume);
+    detail::checkTable(tfTable);
+    const auto unit = unitDirection(keyLight.direction);
+    KEYLIGHT_CHECK(unit.has_value(), "reference light volume: zero or non-finite direction");
+
+    const Medium medium{volume, tfTable, detail::dataGrid(volume),
+                        detail::lightGrid(volume, params.scale), params.chroma};
+    const glm::dvec3 omega = *unit;
+    const glm::dvec3 w = omega / medium.light.cell;
+    LightVolume result;
+    result.dims = medium.light.dims;
+    if (!params.axisBlend) {
+        result.L = sweepLight(
+            medium, makeSweep(medium.light, omega, volume.referenceStep(), dominantAxis(w)),
+            keyLight.intensity, params, propagation, threads);
+        return result;
+    }
+    // Axis blending: L = sum over the axes of non-zero weight of W_k times the sweep along k.
+    const glm::dvec3 weight = blendWeights(w);
+    result.L.assign(std::size_t(result.dims.x) * result.dims.y * result.dims.z, glm::dvec3(0.0));
+    for (int k = 0; k < 3; ++k) {
+        if (!(weight[k] > 0.0))
+            continue;
+        const std::vector<glm::dvec3> L =
+            sweepLight(medium, makeSweep(medium.light, omega, volume.referenceStep(), k),
+                       keyLight.intensity, params, propagation, threads);
+        for (std::size_t i = 0; i < L.size(); ++i)
+            result.L[i] += weight[k] * L[i];
     }
     return result;
 }

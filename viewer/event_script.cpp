@@ -9,8 +9,9 @@
 namespace keylight::viewer {
 
 const char* const kSettableParams[] = {
-    "mode",   "c",           "ka",   "kd",      "ks",         "shininess",         "softness",
-    "chroma", "light_scale", "step", "phase_g", "background", "transfer_function", nullptr};
+    "mode",   "c",          "ka",          "kd",   "ks",      "shininess",  "softness",
+    "chroma", "axis_blend", "light_scale", "step", "phase_g", "background", "transfer_function",
+    nullptr};
 
 namespace {
 

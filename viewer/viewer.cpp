@@ -299,7 +299,7 @@ private:
         json j = viewToJson(state_);
         if (param == "light_scale")
             j["light_volume"]["scale"] = value;
-        else if (param == "softness" || param == "chroma")
+        else if (param == "softness" || param == "chroma" || param == "axis_blend")
             j["light_volume"][param] = value;
         else if (param == "ka" || param == "kd" || param == "ks" || param == "shininess")
             j["fill_light"][param] = value;
@@ -641,6 +641,10 @@ private:
         sliderD("shininess", p.fill.shininess, 1.0, 256.0, "%.1f", true);
         sliderD("softness", p.light.softness, 0.0, 1.0);
         sliderD("chroma", p.light.chroma, 0.0, 1.0);
+        ImGui::Checkbox("axis blend", &p.light.axisBlend);
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("blend the light sweeps of the axes nearest the key light: no "
+                              "popping where the sweep axis switches");
         ImGui::Text("light scale");
         for (const auto& [label, value] :
              {std::pair<const char*, double>{"1", 1.0}, {"1/2", 0.5}, {"1/4", 0.25}}) {

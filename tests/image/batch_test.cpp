@@ -3,7 +3,6 @@
 #include "tests/support/test_support.h"
 
 #include <catch2/catch.hpp>
-
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -50,7 +49,9 @@ TEST_CASE("a turntable runs the light sweep and the shape pre-pass once", "[batc
     const Profile p = runProfiled("--scene-size 32 --size 24x24 --turntable 5 --mode GI+L+O",
                                   (dir / "t.png").string());
     CHECK(p.enqueues.at("raycast") == 5);
-    CHECK(p.enqueues.at("light_entry") == 1);
+    CHECK(p.enqueues.at("light_volume") == 1);
+    // The default light (-1,-1,-1) is a corner diagonal: axis blending sweeps all three axes.
+    CHECK(p.enqueues.at("light_entry") == 3);
     CHECK(p.enqueues.at("shape_filter") == 1);
     CHECK(p.uploads == 3); // volume, transfer table, brick occupancy: once each
     for (int i = 0; i < 5; ++i) {
@@ -60,13 +61,16 @@ TEST_CASE("a turntable runs the light sweep and the shape pre-pass once", "[batc
     }
 }
 
-TEST_CASE("a list of key lights runs one sweep per light and nothing else again", "[batch]") {
+TEST_CASE("a list of key lights builds one light volume per light and nothing else again",
+          "[batch]") {
     const auto dir = keylight::test::scratchDir("batch_lights");
-    const Profile p = runProfiled(
-        "--scene-size 32 --size 24x24 --lights '1,0,0;0,1,0;-1,-1,-1' --mode GI+O",
-        (dir / "l.png").string());
+    const Profile p =
+        runProfiled("--scene-size 32 --size 24x24 --lights '1,0,0;0,1,0;-1,-1,-1' --mode GI+O",
+                    (dir / "l.png").string());
     CHECK(p.enqueues.at("raycast") == 3);
-    CHECK(p.enqueues.at("light_entry") == 3);
+    CHECK(p.enqueues.at("light_volume") == 3);
+    CHECK(p.enqueues.at("light_entry") == 1 + 1 + 3); // axis-aligned lights sweep once
+
     CHECK(p.enqueues.at("shape_filter") == 1);
     CHECK(p.uploads == 3);
 }

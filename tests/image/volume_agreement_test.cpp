@@ -39,7 +39,8 @@ void checkLight(const Volume& v, const TransferFunction& tf, const RenderParams&
             m = std::max(m, std::abs(double(L[i][ch]) - ref.L[i][ch]));
     INFO(v.name << " " << modeName(p.mode) << " direction " << p.keyLight.direction.x << ","
                 << p.keyLight.direction.y << "," << p.keyLight.direction.z << " scale "
-                << p.light.scale << " softness " << p.light.softness);
+                << p.light.scale << " softness " << p.light.softness << " axis blend "
+                << p.light.axisBlend);
     CHECK(m <= bound);
 }
 
@@ -49,20 +50,23 @@ TEST_CASE("light volume matches the reference", "[light-agreement]") {
     const std::vector<glm::dvec3> directions = {
         {1, 0, 0},        {0, -1, 0},        {0, 0, 1}, // axis-aligned
         {0.3, -0.5, 0.8}, {-0.7, 0.2, -0.4},            // oblique
-        {1, 1, 0},        {0, -1, 1}};                  // exactly 45 degrees between two axes
+        {1, 1, 0},        {0, -1, 1},                   // exactly 45 degrees between two axes
+        {0.8, 0.7, 0.1},  {-1, 0.9, 0.85}};             // blending two and three axes
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.5);
     std::vector<Volume> volumes = {test::blobVolume({20, 18, 16}, {1, 1, 1}, 4),
                                    test::blobVolume({16, 20, 10}, {1, 0.8, 2.5}, 5)};
     for (const auto& v : volumes)
         for (const auto& dir : directions)
             for (double scale : {1.0, 0.5})
-                for (Mode mode : {Mode::GI, Mode::RDRS10}) {
-                    RenderParams p;
-                    p.mode = mode;
-                    p.keyLight.direction = dir;
-                    p.light.scale = scale;
-                    checkLight(v, tf, p, 1e-4);
-                }
+                for (Mode mode : {Mode::GI, Mode::RDRS10})
+                    for (bool blend : {true, false}) {
+                        RenderParams p;
+                        p.mode = mode;
+                        p.keyLight.direction = dir;
+                        p.light.scale = scale;
+                        p.light.axisBlend = blend;
+                        checkLight(v, tf, p, 1e-4);
+                    }
     SECTION("hard and half-soft light, no chroma, coloured intensity") {
         RenderParams p;
         p.keyLight.direction = {0.2, 0.9, -0.3};

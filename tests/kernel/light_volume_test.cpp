@@ -22,6 +22,7 @@ RenderParams lightParams(glm::dvec3 direction, double scale = 1.0, double softne
     p.light.scale = scale;
     p.light.softness = softness;
     p.light.chroma = chroma;
+    p.light.axisBlend = false; // these checks are about one sweep (M11-M16)
     return p;
 }
 

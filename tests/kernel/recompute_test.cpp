@@ -105,6 +105,18 @@ TEST_CASE("each change recomputes only what the table says", "[recompute]") {
     expectDelta("light scale: light sweep and ray cast", c, {0, 1, 9, 9, 1, 0});
 
     c = counts(*ctx);
+    // 20 x 16 cells at scale 1/2 is 10 x 8: index-space ratio |w_y|/|w_x| = 0.9 > 0.75 puts the
+    // light in the blending band of x and y, so two sweeps (9 and 7 slices after the entry).
+    p.keyLight.direction = {1, 0.9, 0.1};
+    renderer.render(p);
+    expectDelta("light in the x/y blending band: two sweeps", c, {0, 2, 9 + 7, 9 + 7, 1, 0});
+
+    c = counts(*ctx);
+    p.light.axisBlend = false;
+    renderer.render(p);
+    expectDelta("axis blending off: one sweep along x", c, {0, 1, 9, 9, 1, 0});
+
+    c = counts(*ctx);
     p.mode = Mode::Local;
     renderer.render(p);
     expectDelta("LOCAL uses neither volume", c, {0, 0, 0, 0, 1, 0});

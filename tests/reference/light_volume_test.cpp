@@ -33,6 +33,7 @@ LightVolumeParams lightParams(double scale, double softness, double chroma, doub
     p.softness = softness;
     p.chroma = chroma;
     p.rdrsBeta = beta;
+    p.axisBlend = false; // the single sweep of M11-M16; blending has its own tests below
     return p;
 }
 
@@ -340,4 +341,107 @@ TEST_CASE("light volume does not depend on the thread count", "[light]") {
         const LightVolume many = lightVolume(v, table, light({-0.4, 0.5, 0.7}), p, propagation, 5);
         CHECK(one.L == many.L);
     }
+}
+
+// Axis blending (docs/model.md "Axis blending"): W_i from r_i = |w_i| / max |w|, smoothstep
+// between rho0 = 0.75 and 1; cubic cells here, so w is omega.
+namespace {
+
+LightVolumeParams blended(double softness) {
+    LightVolumeParams p = lightParams(1.0, softness, 0.5);
+    p.axisBlend = true;
+    return p;
+}
+
+LightVolume weightedSum(std::initializer_list<std::pair<double, const LightVolume*>> terms) {
+    LightVolume sum = *terms.begin()->second;
+    for (auto& L : sum.L)
+        L = glm::dvec3(0.0);
+    for (const auto& [w, lv] : terms)
+        for (std::size_t i = 0; i < sum.L.size(); ++i)
+            sum.L[i] += w * lv->L[i];
+    return sum;
+}
+
+// omega = (cos theta, sin theta, 0.2) in degrees: the x/y switch is at 45.
+glm::dvec3 inXY(double degrees) {
+    const double t = degrees * 3.14159265358979323846 / 180.0;
+    return {std::cos(t), std::sin(t), 0.2};
+}
+
+} // namespace
+
+TEST_CASE("axis blending: outside the band it is the single sweep", "[light][blend]") {
+    const Volume v = ballVolume(16);
+    const auto table = rampTable(0.4f);
+    for (glm::dvec3 dir : {glm::dvec3(1, 0.7, 0.2), glm::dvec3(-0.3, 0.2, -1)}) {
+        const LightVolume a =
+            lightVolume(v, table, light(dir), blended(1.0), Propagation::Scattering);
+        const LightVolume b =
+            lightVolume(v, table, light(dir), lightParams(1, 1, 0.5), Propagation::Scattering);
+        CHECK(maxAbsDifference(a, b) == 0.0);
+    }
+}
+
+TEST_CASE("axis blending: an exact tie is the mean of both sweeps, a corner of all three",
+          "[light][blend]") {
+    const Volume v = ballVolume(16);
+    const auto table = rampTable(0.4f);
+    const LightVolumeParams single = lightParams(1, 1, 0.5);
+    auto sweep = [&](glm::dvec3 dir, const LightVolumeParams& p) {
+        return lightVolume(v, table, light(dir), p, Propagation::Scattering);
+    };
+    // +1e-9 forces the single sweep's axis; the blend itself does not depend on the tie-break.
+    const LightVolume x = sweep({1 + 1e-9, 1, 0.2}, single), y = sweep({1, 1 + 1e-9, 0.2}, single);
+    CHECK(maxAbsDifference(sweep({1, 1, 0.2}, blended(1.0)), weightedSum({{0.5, &x}, {0.5, &y}})) <
+          1e-7);
+    REQUIRE(maxAbsDifference(x, y) > 1e-3); // the two sweeps differ, so the check above can fail
+    const LightVolume cx = sweep({1 + 1e-9, 1, 1}, single), cy = sweep({1, 1 + 1e-9, 1}, single),
+                      cz = sweep({1, 1, 1 + 1e-9}, single);
+    CHECK(maxAbsDifference(sweep({1, 1, 1}, blended(1.0)),
+                           weightedSum({{1.0 / 3, &cx}, {1.0 / 3, &cy}, {1.0 / 3, &cz}})) < 1e-7);
+}
+
+TEST_CASE("axis blending: L stays in [0, I]", "[light][blend]") {
+    const Volume v = noiseVolume({12, 10, 8}, {1, 0.7, 1.2});
+    const auto table = rampTable(0.9f);
+    const glm::dvec3 intensity{1.0, 0.7, 0.4};
+    for (glm::dvec3 dir : {glm::dvec3(0.8, -0.9, 0.1), glm::dvec3(-1, 0.9, 0.95)}) {
+        const LightVolume lv =
+            lightVolume(v, table, light(dir, intensity), blended(1.0), Propagation::Scattering);
+        for (const glm::dvec3& L : lv.L)
+            for (int ch = 0; ch < 3; ++ch) {
+                REQUIRE(L[ch] >= 0.0);
+                REQUIRE(L[ch] <= intensity[ch] * (1 + 1e-14));
+            }
+    }
+}
+
+TEST_CASE("axis blending: a 0.5 degree step across the axis switch no longer pops",
+          "[light][blend]") {
+    const Volume v = ballVolume(32);
+    const auto table = rampTable(0.4f);
+    auto change = [&](double from, double to, bool blend) {
+        const LightVolumeParams p = blend ? blended(1.0) : lightParams(1, 1, 0.5);
+        const LightVolume a = lightVolume(v, table, light(inXY(from)), p, Propagation::Scattering);
+        const LightVolume b = lightVolume(v, table, light(inXY(to)), p, Propagation::Scattering);
+        return std::pair{maxAbsDifference(a, b), meanAbsDifference(a, b)};
+    };
+    const auto awaySingle = change(29.75, 30.25, false), acrossSingle = change(44.75, 45.25, false);
+    const auto awayBlend = change(29.75, 30.25, true), acrossBlend = change(44.75, 45.25, true);
+    const auto bandBlend = change(39.75, 40.25, true), edgeBlend = change(36.62, 37.12, true);
+    for (const auto& [name, c] : {std::pair{"single away", awaySingle},
+                                  {"single across", acrossSingle},
+                                  {"blended away", awayBlend},
+                                  {"blended across", acrossBlend},
+                                  {"blended in band", bandBlend},
+                                  {"blended band edge", edgeBlend}})
+        std::printf("%-18s max |dL| %.3g mean %.3g\n", name, c.first, c.second);
+    // Measured (32^3 ball): single 0.0157 / 0.00159 away, 0.0644 / 0.00679 across; blended
+    // across 0.0191 / 0.00150, in the band 0.0211 / 0.00191, at the band edge 0.0176 / 0.00160.
+    CHECK(acrossSingle.second > 3 * awaySingle.second); // without blending the pop is real
+    CHECK(acrossBlend.second < 1.25 * awayBlend.second);
+    CHECK(acrossBlend.first < 0.5 * acrossSingle.first);
+    CHECK(bandBlend.second < 1.5 * awayBlend.second);
+    CHECK(edgeBlend.second < 1.25 * awayBlend.second);
 }

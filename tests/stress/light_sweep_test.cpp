@@ -93,8 +93,11 @@ TEST_CASE("light sweep over the sphere: M16 bounds and agreement", "[light-sweep
                 p.keyLight.direction = dir;
                 p.keyLight.intensity = {1.0, 0.75, 0.5};
                 p.light.scale = scale;
+                // Axis blending on and off alternately, so both meet every kind of direction.
+                p.light.axisBlend = (&dir - dirs.data() + int(mode == Mode::GI)) % 2 == 0;
                 const std::string where = "direction " + dirText(dir) + " " + modeName(mode) +
-                                          " scale " + std::to_string(scale);
+                                          " scale " + std::to_string(scale) + " axis blend " +
+                                          (p.light.axisBlend ? "on" : "off");
                 test::checkLight(rm, medium, p, worst, "medium " + where);
                 // M16: nothing in the way, so every cell receives exactly I.
                 const auto cl = re.lightVolume(p);

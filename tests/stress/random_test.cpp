@@ -189,6 +189,7 @@ RenderParams drawParams(Draw& d) {
     p.light.softness = d.edgy();
     p.light.chroma = d.edgy();
     p.light.rdrsBeta = d.edgy();
+    p.light.axisBlend = d.p(0.5);
     p.camera.azimuthDeg = d.u(0, 360);
     p.camera.elevationDeg = d.p(0.1) ? d.pick({-90.0, 90.0}) : d.u(-90, 90);
     p.camera.distance = d.logU(0.2, 10);

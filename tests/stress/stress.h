@@ -113,13 +113,14 @@ inline std::string describe(const RenderParams& p) {
       << p.keyLight.direction.x << "," << p.keyLight.direction.y << "," << p.keyLight.direction.z
       << " I " << p.keyLight.intensity.x << "," << p.keyLight.intensity.y << ","
       << p.keyLight.intensity.z << " scale " << p.light.scale << " softness " << p.light.softness
-      << " chroma " << p.light.chroma << " beta " << p.light.rdrsBeta << " camera "
-      << p.camera.azimuthDeg << "," << p.camera.elevationDeg << "," << p.camera.distance << " fov "
-      << p.camera.fovDeg << (p.camera.orthographic ? " ortho" : " persp") << " up "
-      << upAxisName(p.camera.up) << " step " << p.stepScale << " c " << p.c << " g " << p.phaseG
-      << " fill " << p.fill.ka << "," << p.fill.kd << "," << p.fill.ks << "," << p.fill.shininess
-      << " background " << p.background.x << "," << p.background.y << "," << p.background.z
-      << " early " << p.earlyTermination;
+      << " chroma " << p.light.chroma << " beta " << p.light.rdrsBeta
+      << (p.light.axisBlend ? " blend" : " no-blend") << " camera " << p.camera.azimuthDeg << ","
+      << p.camera.elevationDeg << "," << p.camera.distance << " fov " << p.camera.fovDeg
+      << (p.camera.orthographic ? " ortho" : " persp") << " up " << upAxisName(p.camera.up)
+      << " step " << p.stepScale << " c " << p.c << " g " << p.phaseG << " fill " << p.fill.ka
+      << "," << p.fill.kd << "," << p.fill.ks << "," << p.fill.shininess << " background "
+      << p.background.x << "," << p.background.y << "," << p.background.z << " early "
+      << p.earlyTermination;
     return s.str();
 }
 

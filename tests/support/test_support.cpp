@@ -33,7 +33,14 @@ void skipTest(const std::string& reason) {
 }
 
 std::filesystem::path scratchDir(const std::string& testName) {
-    auto dir = std::filesystem::path(KEYLIGHT_BINARY_DIR) / "test_scratch" / testName;
+    // One ctest entry per variant runs the same test case, possibly at the same time: each
+    // variant gets its own directory, or one would delete the other's files.
+    std::string name = testName;
+    for (const char* variable :
+         {"POCL_WORK_GROUP_METHOD", "KEYLIGHT_SAMPLING", "KEYLIGHT_TEST_DATASET"})
+        if (const char* value = std::getenv(variable); value && *value)
+            name += std::string("_") + value;
+    auto dir = std::filesystem::path(KEYLIGHT_BINARY_DIR) / "test_scratch" / name;
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     return dir;

@@ -106,7 +106,7 @@ TEST_CASE("a scripted camera drag gives the frame `keylight render` makes of the
     CHECK(m.maxAbs <= 1e-5);
 }
 
-TEST_CASE("a scripted light drag of N steps runs exactly N light sweeps", "[light]") {
+TEST_CASE("a scripted light drag of N steps builds exactly N light volumes", "[light]") {
     requireViewerEnvironment();
     const fs::path dir = test::scratchDir("viewer_script_light");
     const int n = 5;
@@ -114,7 +114,10 @@ TEST_CASE("a scripted light drag of N steps runs exactly N light sweeps", "[ligh
         {{"type", "light-drag"}, {"from", {90, 80}}, {"to", {150, 40}}, {"steps", n}},
     };
     const json stats = runScript(dir, events);
-    CHECK(enqueues(stats, "light_entry") == std::uint64_t(n));
+    CHECK(enqueues(stats, "light_volume") == std::uint64_t(n));
+    // Each build sweeps one to three axes (axis blending), each sweep one light_entry.
+    CHECK(enqueues(stats, "light_entry") >= std::uint64_t(n));
+    CHECK(enqueues(stats, "light_entry") <= std::uint64_t(3 * n));
     CHECK(enqueues(stats, "shape_filter") == 0);
     // n previews while dragging, one refine at full quality after the release.
     CHECK(stats["script_frames"]["preview"] == n);
@@ -128,7 +131,7 @@ TEST_CASE("a scripted light drag of N steps runs exactly N light sweeps", "[ligh
         {"type":"set","param":"softness","value":0.5},
         {"type":"drag","from":[10,10],"to":[30,10],"steps":2}])"),
                                 " --force");
-    CHECK(enqueues(more, "light_entry") == 3 + 1);
+    CHECK(enqueues(more, "light_volume") == 3 + 1);
 }
 
 TEST_CASE("without a display the viewer fails with a message and exit code 1", "[no-display]") {
