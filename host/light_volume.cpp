@@ -135,48 +135,69 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
     entry_ = ctx.programs().kernel("light_propagation.cl", "light_entry", options);
     transmit_ = ctx.programs().kernel("light_propagation.cl", "light_transmit", options);
     gather_ = ctx.programs().kernel("light_propagation.cl", "light_gather", options);
+    flush_ = ctx.programs().kernel("light_propagation.cl", "light_flush", options);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                                     const cl::Memory& volume, const cl::Buffer& transfer,
                                     const cl::Buffer& occupancy, glm::ivec3 bricks,
-                                    cl::Buffer slices[2], const cl::Buffer& product,
+                                    const cl::Buffer& ring, const cl::Buffer& product,
                                     const cl::Buffer& light) {
     LightParams p = plan.params;
     p.mix.s[2] = accumulate ? 1.0f : 0.0f;
     p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
+    // Along y or z a slice's cells are contiguous runs of x: the gather writes the volume itself
+    // and two slots suffice. Along x the slices go through all kRingSlots and light_flush.
+    const bool direct = plan.axisK != 0;
+    const int slots = direct ? 2 : kRingSlots;
+    p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
     const cl::NDRange local(8, 8);
+    const int count = plan.lightDims[plan.axisK];
+    auto flush = [&](int last) { // slots 0 .. last % slots hold the slices up to step `last`
+        LightParams f = p;
+        f.ring.s[1] = last % slots + 1;
+        f.slice.s[2] = plan.firstSlice + (last - last % slots) * plan.direction;
+        withClErrors("light_flush arguments", [&] {
+            flush_.setArg(0, ring);
+            flush_.setArg(1, light);
+            flush_.setArg(2, f);
+        });
+        ctx_.enqueue("light_flush", flush_, cl::NDRange(mu, mv), local);
+    };
     p.slice.s[2] = plan.firstSlice;
     withClErrors("light_entry arguments", [&] {
-        entry_.setArg(0, slices[0]);
+        entry_.setArg(0, ring);
         entry_.setArg(1, light);
         entry_.setArg(2, p);
     });
     ctx_.enqueue("light_entry", entry_, cl::NDRange(mu, mv), local);
-    const int count = plan.lightDims[plan.axisK];
-    int current = 0;
     for (int s = 1; s < count; ++s) {
+        if (!direct && s % slots == 0)
+            flush(s - 1);
         p.slice.s[3] = plan.firstSlice + (s - 1) * plan.direction;
         p.slice.s[2] = plan.firstSlice + s * plan.direction;
+        p.ring.s[0] = (s - 1) % slots;
+        p.ring.s[1] = s % slots;
         withClErrors("light_transmit arguments", [&] {
             transmit_.setArg(0, volume);
             transmit_.setArg(1, transfer);
             transmit_.setArg(2, occupancy);
-            transmit_.setArg(3, slices[current]);
+            transmit_.setArg(3, ring);
             transmit_.setArg(4, product);
             transmit_.setArg(5, p);
         });
         ctx_.enqueue("light_transmit", transmit_, cl::NDRange(mu + 2, mv + 2), local);
         withClErrors("light_gather arguments", [&] {
             gather_.setArg(0, product);
-            gather_.setArg(1, slices[1 - current]);
+            gather_.setArg(1, ring);
             gather_.setArg(2, light);
             gather_.setArg(3, p);
         });
         ctx_.enqueue("light_gather", gather_, cl::NDRange(mu, mv), local);
-        current = 1 - current;
     }
+    if (!direct)
+        flush(count - 1);
 }
 
 } // namespace keylight

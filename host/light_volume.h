@@ -38,17 +38,20 @@ glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 class LightPropagationKernels {
 public:
     LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty);
-    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). slices: two buffers of at least
-    /// m_u*m_v float4; product: at least (m_u+2)*(m_v+2) float4.
+    /// Slots of the slice ring: a sweep along x keeps this many slices before light_flush writes
+    /// them into the volume as runs of consecutive x (kernels/light_propagation.cl).
+    static constexpr int kRingSlots = 16;
+    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*m_u*m_v float4;
+    /// product: at least (m_u+2)*(m_v+2) float4.
     /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
     /// plan.weight times this sweep's light to `light` instead of overwriting it.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
                const cl::Buffer& transfer, const cl::Buffer& occupancy, glm::ivec3 bricks,
-               cl::Buffer slices[2], const cl::Buffer& product, const cl::Buffer& light);
+               const cl::Buffer& ring, const cl::Buffer& product, const cl::Buffer& light);
 
 private:
     ClContext& ctx_;
-    cl::Kernel entry_, transmit_, gather_;
+    cl::Kernel entry_, transmit_, gather_, flush_;
 };
 
 } // namespace keylight

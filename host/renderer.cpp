@@ -120,8 +120,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         const std::size_t maxSlice =
             std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
                       std::size_t(m.y + 2) * (m.z + 2)});
-        for (auto& slice : sliceBuffers_)
-            slice = allocate(maxSlice * sizeof(cl_float4), "a light slice");
+        ringBuffer_ = allocate(LightPropagationKernels::kRingSlots * maxSlice * sizeof(cl_float4),
+                               "the light slice ring");
         productBuffer_ = allocate(maxSlice * sizeof(cl_float4), "the light product slice");
         lightDims_ = m;
     }
@@ -134,7 +134,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     // Axis blending: the first sweep writes its share of L, the others add theirs.
     for (std::size_t i = 0; i < plans.size(); ++i)
         kernels->sweep(plans[i], i > 0, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims,
-                       sliceBuffers_, productBuffer_, lightBuffer_);
+                       ringBuffer_, productBuffer_, lightBuffer_);
     if (ctx_->usesImages())
         lightImage_ = imageFromBuffer(lightBuffer_, lightDims_, true, "the light volume");
     lightKey_ = key;

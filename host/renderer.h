@@ -69,7 +69,7 @@ private:
     cl::Image3D volumeImage_, dummyImage_;
     std::optional<cl::Buffer> shapeBuffer_;
     cl::Image3D shapeImage_;
-    cl::Buffer lightBuffer_, sliceBuffers_[2], productBuffer_;
+    cl::Buffer lightBuffer_, ringBuffer_, productBuffer_;
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
     std::optional<LightKey> lightKey_;

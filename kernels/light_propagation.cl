@@ -3,13 +3,18 @@
 //    (a, b) of an extended grid (m_u + 2) x (m_v + 2), a, b in [-1, m]. Tap t of cell (a, b) is
 //    q_t = (a + t_u - o_u, b + t_v - o_v), i.e. the tap point of cell (a + t_u, b + t_v), so each
 //    product is computed once instead of 9 times, with the same value.
-//  light_gather: L_K(a, b) = sum_t w_t P(a + t_u, b + t_v), written to the next slice and the volume.
-// Slice buffers: m_u * m_v float4, u fastest: rgb = scattered light S, w = RDRS10 direct factor d.
-// Light volume: m.x * m.y * m.z float4 (rgb = L), x fastest. With axis blending (docs/model.md)
-// each sweep adds its weight times its light to the volume: p.mix.y = weight, p.mix.z = 1 when the
-// volume already holds an earlier sweep (else it is overwritten).
-// Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the data from an image;
-// KL_SKIP_EMPTY skips sampling in bricks the occupancy grid marks empty.
+//  light_gather: L_K(a, b) = sum_t w_t P(a + t_u, b + t_v), written to the next slice and the
+//  volume.
+// Slices live in a ring of slots of m_u * m_v float4, u fastest: rgb = scattered light S, w =
+// RDRS10 direct factor d. p.ring.x is the slot read, p.ring.y the slot written. Light volume: m.x *
+// m.y * m.z float4 (rgb = L), x fastest. When the sweep runs along x, a slice is a plane of cells
+// m.x apart: writing it cell by cell touches a new cache line (and page) per cell. Then the gather
+// leaves the volume alone (p.ring.z = 0) and light_flush copies the ring's last slices into it,
+// each work-item writing a run of consecutive x. With axis blending (docs/model.md) each sweep adds
+// its weight times its light to the volume: p.mix.y = weight, p.mix.z = 1 when the volume already
+// holds an earlier sweep (else overwritten). Options: KL_RDRS10 keeps the direct term (M15);
+// KL_USE_IMAGES samples the data from an image; KL_SKIP_EMPTY skips sampling in bricks the
+// occupancy grid marks empty.
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
@@ -20,20 +25,27 @@ inline size_t kl_light_index(const LightParams* p, int a, int b, int k) {
            (size_t)c.x;
 }
 
-// Stores this sweep's share of L at cell (a, b) of slice p->slice.z.
-inline void kl_store_light(__global float4* light, const LightParams* p, int a, int b, float3 l) {
-    const size_t i = kl_light_index(p, a, b, p->slice.z);
+// Stores this sweep's share of L at cell (a, b) of slice k.
+inline void kl_store_light(__global float4* light, const LightParams* p, int a, int b, int k,
+                           float3 l) {
+    const size_t i = kl_light_index(p, a, b, k);
     const float3 share = p->mix.y * l;
     light[i] = (float4)(p->mix.z != 0.0f ? light[i].xyz + share : share, 1.0f);
 }
 
+inline size_t kl_slot(const LightParams* p, int slot) {
+    return (size_t)slot * (size_t)p->slice.x * (size_t)p->slice.y;
+}
+
 // Entry slice: unattenuated light I everywhere (M12).
-__kernel void light_entry(__global float4* slice, __global float4* light, LightParams p) {
+__kernel void light_entry(__global float4* ring, __global float4* light, LightParams p) {
     const int a = get_global_id(0), b = get_global_id(1);
     if (a >= p.slice.x || b >= p.slice.y)
         return;
-    slice[(size_t)b * (size_t)p.slice.x + (size_t)a] = (float4)(p.intensity.xyz, 1.0f);
-    kl_store_light(light, &p, a, b, p.intensity.xyz);
+    ring[kl_slot(&p, p.ring.y) + (size_t)b * (size_t)p.slice.x + (size_t)a] =
+        (float4)(p.intensity.xyz, 1.0f);
+    if (p.ring.z != 0)
+        kl_store_light(light, &p, a, b, p.slice.z, p.intensity.xyz);
 }
 
 // Bilinear read of the previous slice; corners outside the slice read the border (I, 1) (M12).
@@ -53,12 +65,13 @@ inline float4 kl_slice_bilinear(__global const float4* slice, const LightParams*
 }
 
 __kernel void light_transmit(KL_SCALAR_GRID volume, __global const float4* transfer,
-                             __global const uchar* occupancy, __global const float4* prev,
+                             __global const uchar* occupancy, __global const float4* ring,
                              __global float4* product, LightParams p) {
     const int ea = get_global_id(0), eb = get_global_id(1);
     const int ew = p.slice.x + 2;
     if (ea >= ew || eb >= p.slice.y + 2)
         return;
+    __global const float4* prev = ring + kl_slot(&p, p.ring.x);
     const float qa = (float)(ea - 1) - p.offset.x, qb = (float)(eb - 1) - p.offset.y;
     const float4 lprev = kl_slice_bilinear(prev, &p, qa, qb);
 
@@ -74,24 +87,29 @@ __kernel void light_transmit(KL_SCALAR_GRID volume, __global const float4* trans
 #endif
     if (visible)
         tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, p.dims.xyz, u));
-    const float logT = kl_log_transmittance(tf.w, p.offset.z);
-    // M14: channels the material lacks are absorbed more; exponent >= 1, so never lighter.
-    const float3 tau = exp((1.0f + p.offset.w * (1.0f - tf.xyz)) * logT);
-    float4 out;
-    out.xyz = lprev.xyz * tau;
+    float4 out = (float4)(lprev.xyz, 1.0f);
 #ifdef KL_RDRS10
-    out.w = lprev.w * exp(logT);
-#else
-    out.w = 1.0f;
+    out.w = lprev.w;
 #endif
+    // A transparent tap has log T = 0 exactly, so tau = exp(0) = 1: the same numbers without
+    // the four transcendentals (most taps of a typical volume are transparent).
+    if (tf.w > 0.0f) {
+        const float logT = kl_log_transmittance(tf.w, p.offset.z);
+        // M14: channels the material lacks are absorbed more; exponent >= 1, so never lighter.
+        out.xyz *= exp((1.0f + p.offset.w * (1.0f - tf.xyz)) * logT);
+#ifdef KL_RDRS10
+        out.w *= exp(logT);
+#endif
+    }
     product[(size_t)eb * (size_t)ew + (size_t)ea] = out;
 }
 
-__kernel void light_gather(__global const float4* product, __global float4* next,
+__kernel void light_gather(__global const float4* product, __global float4* ring,
                            __global float4* light, LightParams p) {
     const int a = get_global_id(0), b = get_global_id(1);
     if (a >= p.slice.x || b >= p.slice.y)
         return;
+    __global float4* next = ring + kl_slot(&p, p.ring.y);
     const size_t ew = (size_t)p.slice.x + 2;
     float3 s = (float3)(0.0f);
     for (int tv = 0; tv < 3; ++tv) {
@@ -106,5 +124,24 @@ __kernel void light_gather(__global const float4* product, __global float4* next
 #else
     const float3 l = s;
 #endif
-    kl_store_light(light, &p, a, b, l);
+    if (p.ring.z != 0) // else light_flush stores it from the slot
+        kl_store_light(light, &p, a, b, p.slice.z, l);
+}
+
+// Stores the light of slots 0 .. p.ring.y - 1, slices p.slice.z + i * p.ring.w, into the volume.
+// The slot holds S (and d for RDRS10); the stored L is recombined exactly as light_gather does.
+__kernel void light_flush(__global const float4* ring, __global float4* light, LightParams p) {
+    const int a = get_global_id(0), b = get_global_id(1);
+    if (a >= p.slice.x || b >= p.slice.y)
+        return;
+    const size_t cell = (size_t)b * (size_t)p.slice.x + (size_t)a;
+    for (int i = 0; i < p.ring.y; ++i) {
+        const float4 v = ring[kl_slot(&p, i) + cell];
+#ifdef KL_RDRS10
+        const float3 l = (1.0f - p.mix.x) * v.w * p.intensity.xyz + p.mix.x * v.xyz;
+#else
+        const float3 l = v.xyz;
+#endif
+        kl_store_light(light, &p, a, b, p.slice.z + i * p.ring.w, l);
+    }
 }

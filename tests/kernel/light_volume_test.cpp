@@ -189,6 +189,33 @@ TEST_CASE("transposing volume and light transposes the light volume", "[light]")
     }
 }
 
+TEST_CASE("a sweep along x through the slice ring equals the transposed sweep along y", "[light]") {
+    // Along x the gather keeps slices in a ring of kRingSlots and light_flush writes them; along
+    // y the gather writes the volume. 37 slices: two full rings and a partial one.
+    REQUIRE(LightPropagationKernels::kRingSlots == 16);
+    const Volume v = test::blobVolume({37, 9, 6}, {1, 1, 1}, 8);
+    const Volume t =
+        volumeFrom({9, 37, 6}, {1, 1, 1}, [&](int x, int y, int z) { return v.at(y, x, z); });
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.7);
+    Renderer a(test::testContext(), v, tf), b(test::testContext(), t, tf);
+    for (Mode mode : {Mode::GI, Mode::RDRS10})
+        for (glm::dvec3 dir : {glm::dvec3(0.9, 0.3, -0.2), glm::dvec3(-1, -0.2, 0.4)}) {
+            const auto La = a.lightVolume(lightParams(dir, 1.0, 1.0, 0.5, mode));
+            const auto Lb = b.lightVolume(lightParams({dir.y, dir.x, dir.z}, 1.0, 1.0, 0.5, mode));
+            CHECK(a.context().enqueues("light_flush") > 0);
+            double worst = 0.0;
+            for (int z = 0; z < 6; ++z)
+                for (int y = 0; y < 9; ++y)
+                    for (int x = 0; x < 37; ++x)
+                        for (int ch = 0; ch < 3; ++ch)
+                            worst = std::max(
+                                worst, double(std::abs(La[cellIndex({37, 9, 6}, x, y, z)][ch] -
+                                                       Lb[cellIndex({9, 37, 6}, y, x, z)][ch])));
+            INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z);
+            CHECK(worst <= 1e-5);
+        }
+}
+
 TEST_CASE("at a direction exactly between two axes both sweep axes nearly agree", "[light]") {
     const Volume v = test::blobVolume({24, 24, 16}, {1, 1, 1}, 11);
     Renderer renderer(test::testContext(), v, rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 0.3));
