@@ -24,9 +24,10 @@ inline float3 kl_gradient(KL_SCALAR_GRID volume, int3 n, float3 u, float3 halfIn
         __global const float* o = volume + (size_t)i.z * sz + (size_t)i.y * sy + (size_t)i.x;
 #define V(dx, dy, dz) o[(dz) * (ptrdiff_t)sz + (dy) * (ptrdiff_t)sy + (dx)]
 #define TRI(ax, ay, az)                                                                            \
-    mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), w.x), mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), w.x), w.y), \
+    mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), w.x),                                            \
+            mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), w.x), w.y),                              \
         mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), w.x),                                    \
-            mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), w.x), w.y),                       \
+            mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), w.x), w.y),                      \
         w.z)
         const float3 grad = (float3)(TRI(1, 0, 0) - TRI(-1, 0, 0), TRI(0, 1, 0) - TRI(0, -1, 0),
                                      TRI(0, 0, 1) - TRI(0, 0, -1));
@@ -35,13 +36,12 @@ inline float3 kl_gradient(KL_SCALAR_GRID volume, int3 n, float3 u, float3 halfIn
         return grad * halfInvSpacing;
     }
 #endif
-    const float3 grad =
-        (float3)(kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
-                     kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0)),
-                 kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
-                     kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0)),
-                 kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
-                     kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f)));
+    const float3 grad = (float3)(kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
+                                     kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0)),
+                                 kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
+                                     kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0)),
+                                 kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
+                                     kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f)));
     return grad * halfInvSpacing;
 }
 
@@ -56,8 +56,10 @@ inline float kl_fill_light(KL_SCALAR_GRID volume, const RaycastParams* p, float3
     const float3 l = normalize(p->fillPos.xyz - pos);
     const float3 h = normalize(l - dir);
     const float nh = dot(normal, h);
-    // pow(0, n) is 0 for n > 0: skip the costly pow where the specular lobe is dark anyway.
-    const float specular = nh > 0.0f ? pow(nh, p->fill.w) : (p->fill.w > 0.0f ? 0.0f : 1.0f);
+    // nh^n for nh > 0 as exp2(n log2 nh), cheaper than pow on PoCL (6 % of a GI+L+O frame on
+    // bonsai), relative error about n ulp; pow(0, n) is 0 for n > 0 (1 for n = 0).
+    const float specular =
+        nh > 0.0f ? exp2(p->fill.w * log2(nh)) : (p->fill.w > 0.0f ? 0.0f : 1.0f);
     return p->fill.x + p->fill.y * fabs(dot(normal, l)) + p->fill.z * specular;
 }
 #endif
@@ -133,7 +135,14 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID 
             continue;
         }
 #endif
+#ifdef KL_USE_IMAGES
         const float4 tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, n, u));
+#else
+        int3 i0, i1;
+        float3 w;
+        kl_corners(n, u, &i0, &i1, &w); // shared by the data and the g volume
+        const float4 tf = kl_transfer(transfer, p.dims.w, kl_sample_corners(volume, n, i0, i1, w));
+#endif
         if (tf.w <= 0.0f) // transparent: adds nothing, skip the shading (docs/model.md)
             continue;
         const float logT = kl_log_transmittance(tf.w, p.march.y);
@@ -146,7 +155,11 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID 
         c *= kl_fill_light(volume, &p, pos, u, dir);
 #endif
 #ifdef KL_CUE_O
+#ifdef KL_USE_IMAGES
         c *= clamp(kl_sample_scalar(shape, n, u) + p.shading.x, 0.0f, 1.0f);
+#else
+        c *= clamp(kl_sample_corners(shape, n, i0, i1, w) + p.shading.x, 0.0f, 1.0f);
+#endif
 #endif
         acc += transmittance * alpha * c;
         transmittance *= 1.0f - alpha;
