@@ -100,7 +100,9 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID 
     // M19: Henyey-Greenstein, isotropic = 1; constant along a ray.
     const float g = p.shading.y;
     const float cosTheta = -dot(p.keyDir.xyz, dir);
-    const float phase = (1.0f - g * g) / pow(1.0f + g * g - 2.0f * g * cosTheta, 1.5f);
+    // b^1.5 as b sqrt(b) (b >= (1 - |g|)^2 > 0): pow cost 3 % of a GI frame on PoCL.
+    const float base = 1.0f + g * g - 2.0f * g * cosTheta;
+    const float phase = (1.0f - g * g) / (base * sqrt(base));
 #endif
     const float step = p.march.x;
     // Samples sit at t0 + (i + 0.5) step whatever is skipped, so skipping never moves a sample.
