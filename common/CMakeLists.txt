@@ -6,6 +6,7 @@ add_library(keylight_common STATIC
   transfer_function.cpp
   image_io.cpp
   params.cpp
+  storage.cpp
   scene.cpp
   view_state.cpp)
 target_include_directories(keylight_common PUBLIC ${PROJECT_SOURCE_DIR})

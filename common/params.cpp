@@ -48,6 +48,33 @@ const std::vector<Mode>& allModes() {
     return modes;
 }
 
+const char* storageName(Storage storage) {
+    switch (storage) {
+    case Storage::Float:
+        return "float";
+    case Storage::Half:
+        return "half";
+    case Storage::Byte:
+        return "8bit";
+    }
+    return "?";
+}
+
+const std::vector<Storage>& allStorages() {
+    static const std::vector<Storage> storages = {Storage::Float, Storage::Half, Storage::Byte};
+    return storages;
+}
+
+std::optional<Storage> parseStorage(const std::string& name) {
+    std::string key = name;
+    std::transform(key.begin(), key.end(), key.begin(),
+                   [](unsigned char ch) { return std::tolower(ch); });
+    for (Storage s : allStorages())
+        if (key == storageName(s))
+            return s;
+    return std::nullopt;
+}
+
 static std::string upper(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(),
                    [](unsigned char ch) { return std::toupper(ch); });

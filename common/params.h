@@ -29,6 +29,18 @@ enum class Propagation {
     RDRS10      ///< direct + scattered split of RDRS10 (M15)
 };
 
+/// Storage precision of the light volume and the g volume as the ray cast samples them
+/// (docs/model.md "Storage precision"). Both are computed in float; Half and Byte are packed
+/// copies. The reference renderer ignores it (double precision, the ground truth).
+enum class Storage {
+    Float, ///< 32-bit float (light: 16 B per cell, g: 4 B per voxel)
+    Half,  ///< IEEE binary16 (light: 8 B, g: 2 B)
+    Byte   ///< 8-bit unorm: light L_c / I_c, g over the volume's own [g_min, g_max] (4 B, 1 B)
+};
+const char* storageName(Storage storage);                     ///< "float", "half", "8bit"
+std::optional<Storage> parseStorage(const std::string& name); ///< the names above, any case
+const std::vector<Storage>& allStorages();
+
 /// World axis used as "up" by the orbit camera.
 enum class UpAxis { PosX, NegX, PosY, NegY, PosZ, NegZ };
 std::optional<UpAxis> parseUpAxis(const std::string& name); ///< "+x", "-y", "z", ...
@@ -81,6 +93,8 @@ struct RenderParams {
     KeyLight keyLight;
     LightVolumeParams light;
     FillLight fill;
+    Storage lightStorage = Storage::Float; ///< how the ray cast stores the light volume
+    Storage shapeStorage = Storage::Float; ///< how the ray cast stores the g volume
 };
 
 /// The unit vector of a direction, robust to huge and tiny components (scaled by the largest

@@ -142,6 +142,7 @@ json viewToJson(const ViewState& state) {
                        {"ks", p.fill.ks},
                        {"shininess", p.fill.shininess},
                        {"position", p.fill.position ? vec3(*p.fill.position) : json(nullptr)}};
+    j["storage"] = {{"light", storageName(p.lightStorage)}, {"shape", storageName(p.shapeStorage)}};
     return j;
 }
 
@@ -231,6 +232,21 @@ ViewState viewFromJson(const json& j, const std::string& source) {
                 p.fill.position.reset();
             else
                 p.fill.position = r.vector("fill_light.position", *pos, -1e12, 1e12);
+        }
+        r.finish();
+    }
+    if (const json* storage = top.find("storage")) {
+        ObjectReader r(*storage, source, "storage.");
+        for (const auto& [name, target] :
+             {std::pair<const char*, Storage&>{"light", p.lightStorage},
+              {"shape", p.shapeStorage}}) {
+            std::string text = storageName(target);
+            r.string(name, text);
+            if (auto s = parseStorage(text))
+                target = *s;
+            else
+                throw r.fail(r.key(name),
+                             "expected \"float\", \"half\" or \"8bit\", got \"" + text + "\"");
         }
         r.finish();
     }

@@ -5,6 +5,7 @@ add_library(keylight_host STATIC
   device.cpp
   program_cache.cpp
   shape_volume.cpp
+  storage.cpp
   light_volume.cpp
   raycast.cpp
   renderer.cpp)

@@ -92,9 +92,27 @@ void setVisibleBounds(RaycastParams& p, glm::ivec3 bricks, glm::ivec3 voxelLo, g
     p.visibleHi = f4(glm::dvec3(voxelHi) * spacing - half);
 }
 
-std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty) {
+void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& shapeWindow,
+                      bool useImages) {
+    // Buffers hand the kernel an 8-bit code v, images v / 255 (CL_UNORM_INT8).
+    p.lightDecode = f4(useImages ? intensity : intensity / 255.0);
+    const double width = std::max(0.0, double(shapeWindow.hi) - double(shapeWindow.lo));
+    p.shapeDecode = {
+        {shapeWindow.lo, useImages ? float(width) : float(shapeWindow.step()), 0.0f, 0.0f}};
+}
+
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
+                           StorageOptions storage) {
     const Cues cues = cuesOf(mode);
     std::string options;
+    if (cues.lightVolume && storage.light == Storage::Half)
+        options += " -DKL_LIGHT_HALF";
+    if (cues.lightVolume && storage.light == Storage::Byte)
+        options += " -DKL_LIGHT_BYTE";
+    if (cues.object && storage.shape == Storage::Half)
+        options += " -DKL_SHAPE_HALF";
+    if (cues.object && storage.shape == Storage::Byte)
+        options += " -DKL_SHAPE_BYTE";
     if (cues.lightVolume)
         options += " -DKL_CUE_GI";
     if (cues.local)
@@ -110,10 +128,11 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
     return options;
 }
 
-RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty)
+RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
+                             StorageOptions storage)
     : ctx_(ctx), kernel_(ctx.programs().kernel(
                      "raycast.cl", "raycast",
-                     raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty))) {}
+                     raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage))) {}
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
                                const cl::Memory& light, const cl::Buffer& transfer,

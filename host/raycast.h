@@ -1,6 +1,7 @@
 #pragma once
 // Host side of kernels/raycast.cl (M17-M23): the camera of docs/model.md and the kernel wrapper.
 #include "common/params.h"
+#include "common/storage.h"
 #include "host/device.h"
 #include "kernels/shared_types.clh"
 
@@ -22,12 +23,26 @@ RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 
 void setVisibleBounds(RaycastParams& p, glm::ivec3 bricks, glm::ivec3 voxelLo, glm::ivec3 voxelHi,
                       bool any, glm::dvec3 spacing, glm::ivec3 dims);
 
-/// Kernel build options for a mode and camera: the cues it uses, -DKL_ORTHO, -DKL_USE_IMAGES.
-std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty);
+/// Adds the decode factors of the 8-bit stored volumes (storage.clh): light per code step from
+/// the intensity I the light volume was swept with, g per code step from the g window.
+void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& shapeWindow,
+                      bool useImages);
+
+/// How the ray cast samples the two computed volumes.
+struct StorageOptions {
+    Storage light = Storage::Float;
+    Storage shape = Storage::Float;
+};
+
+/// Kernel build options for a mode and camera: the cues it uses, -DKL_ORTHO, -DKL_USE_IMAGES,
+/// and the stored formats of the volumes the cues sample (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...).
+std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
+                           StorageOptions storage = {});
 
 class RaycastKernel {
 public:
-    RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty);
+    RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
+                  StorageOptions storage = {});
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,

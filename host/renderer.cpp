@@ -5,7 +5,9 @@
 #include "host/raycast.h"
 #include "host/shape_volume.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace keylight {
 
@@ -30,7 +32,8 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
     ctx_->countUpload(bytes);
     dummyBuffer_ = allocate(sizeof(cl_float4), "a placeholder buffer");
     if (ctx_->usesImages()) {
-        volumeImage_ = imageFromBuffer(volumeBuffer_, dims_, false, "the data volume");
+        volumeImage_ = imageFromBuffer(
+            volumeBuffer_, dims_, storageImageFormat(Storage::Float, false), "the data volume");
         dummyImage_ = withClErrors("creating a placeholder image", [&] {
             return cl::Image3D(ctx_->context(), CL_MEM_READ_ONLY,
                                cl::ImageFormat(CL_RGBA, CL_FLOAT), 1, 1, 1);
@@ -55,11 +58,25 @@ cl::Buffer Renderer::allocate(std::size_t bytes, const std::string& what) {
                         [&] { return cl::Buffer(ctx_->context(), CL_MEM_READ_WRITE, bytes); });
 }
 
-cl::Image3D Renderer::imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims, bool rgba,
-                                      const std::string& what) {
+cl::Image3D Renderer::imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims,
+                                      const cl::ImageFormat& format, const std::string& what) {
+    // The float format is the data volume's since before storage choices: no probe for it.
+    if (format.image_channel_data_type != CL_FLOAT) {
+        const auto key = std::make_pair(format.image_channel_order, format.image_channel_data_type);
+        auto it = imageFormatWorks_.find(key);
+        if (it == imageFormatWorks_.end())
+            it = imageFormatWorks_.emplace(key, imageFormatWorks(*ctx_, format)).first;
+        if (!it->second)
+            throw Error("device " + ctx_->info().deviceName + " cannot sample " + what +
+                        " as a 3D image of its format (" +
+                        (format.image_channel_order == CL_RGBA ? "CL_RGBA" : "CL_R") + ", " +
+                        (format.image_channel_data_type == CL_HALF_FLOAT ? "CL_HALF_FLOAT"
+                                                                         : "CL_UNORM_INT8") +
+                        "): not supported, or its samples are wrong (PoCL 3.1 single-channel "
+                        "half images); use --sampling buffer or another storage");
+    }
     return withClErrors("copying " + what + " into a 3D image", [&] {
-        cl::Image3D image(ctx_->context(), CL_MEM_READ_ONLY,
-                          cl::ImageFormat(rgba ? CL_RGBA : CL_R, CL_FLOAT), dims.x, dims.y, dims.z);
+        cl::Image3D image(ctx_->context(), CL_MEM_READ_ONLY, format, dims.x, dims.y, dims.z);
         cl::array<cl::size_type, 3> origin{0, 0, 0};
         cl::array<cl::size_type, 3> region{cl::size_type(dims.x), cl::size_type(dims.y),
                                            cl::size_type(dims.z)};
@@ -84,15 +101,54 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
     ++transferVersion_;
 }
 
-void Renderer::ensureShape() {
+void Renderer::computeShape() {
     if (shapeBuffer_)
         return;
-    const std::size_t bytes = std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float);
-    shapeBuffer_ = allocate(bytes, "the shape volume");
+    shapeBuffer_ =
+        allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
     ShapeFilterKernel filter(*ctx_);
     filter(volumeBuffer_, *shapeBuffer_, dims_);
-    if (ctx_->usesImages())
-        shapeImage_ = imageFromBuffer(*shapeBuffer_, dims_, false, "the shape volume");
+}
+
+void Renderer::ensureShape(Storage storage) {
+    const std::size_t count = std::size_t(dims_.x) * dims_.y * dims_.z;
+    computeShape();
+    // A storage change repacks the float g; the filter never runs again (docs/model.md).
+    if (shapeStored_ == storage)
+        return;
+    // Build the new copy first, so that a failure (say an image format the device cannot
+    // sample) leaves the previous one intact and consistent with shapeStored_.
+    const bool images = ctx_->usesImages();
+    const cl::ImageFormat format = storageImageFormat(storage, false);
+    cl::Buffer packed;
+    cl::Image3D image;
+    if (storage == Storage::Float) {
+        if (images)
+            image = imageFromBuffer(*shapeBuffer_, dims_, format, "the shape volume");
+    } else {
+        const ByteWindow window = storage == Storage::Byte ? shapeWindow() : ByteWindow{};
+        packed = allocate(count * shapeStorageBytes(storage),
+                          std::string("the shape volume (") + storageName(storage) + ")");
+        auto& pack = shapePack_[storage];
+        if (!pack)
+            pack = std::make_unique<ShapePackKernel>(*ctx_, storage);
+        (*pack)(*shapeBuffer_, packed, count, window);
+        if (images) { // the packed buffer is only the image's source
+            image = imageFromBuffer(packed, dims_, format, "the shape volume");
+            packed = cl::Buffer();
+        }
+    }
+    shapePacked_ = packed;
+    shapeImage_ = image;
+    shapeStored_ = storage;
+}
+
+ByteWindow Renderer::shapeWindow() {
+    computeShape();
+    if (!shapeWindow_)
+        shapeWindow_ =
+            ShapeRangeKernel(*ctx_)(*shapeBuffer_, std::size_t(dims_.x) * dims_.y * dims_.z);
+    return *shapeWindow_;
 }
 
 glm::ivec3 Renderer::lightDims(const RenderParams& params) const {
@@ -131,21 +187,75 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     kernels->sweep(plan, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims, sliceBuffers_,
                    productBuffer_, lightBuffer_);
-    if (ctx_->usesImages())
-        lightImage_ = imageFromBuffer(lightBuffer_, lightDims_, true, "the light volume");
     lightKey_ = key;
+    ++lightVersion_;
+}
+
+void Renderer::storeLight(Storage storage) {
+    // A storage change repacks the float light volume; the sweep does not run again.
+    const StoredKey key{storage, lightVersion_};
+    if (lightStored_ && *lightStored_ == key)
+        return;
+    const std::size_t count = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
+    const bool images = ctx_->usesImages();
+    const cl::ImageFormat format = storageImageFormat(storage, true);
+    cl::Buffer packed;
+    cl::Image3D image;
+    if (storage == Storage::Float) {
+        if (images)
+            image = imageFromBuffer(lightBuffer_, lightDims_, format, "the light volume");
+    } else {
+        packed = allocate(count * lightStorageBytes(storage),
+                          std::string("the light volume (") + storageName(storage) + ")");
+        auto& pack = lightPack_[storage];
+        if (!pack)
+            pack = std::make_unique<LightPackKernel>(*ctx_, storage);
+        (*pack)(lightBuffer_, packed, count, lightKey_->intensity);
+        if (images) {
+            image = imageFromBuffer(packed, lightDims_, format, "the light volume");
+            packed = cl::Buffer();
+        }
+    }
+    lightPacked_ = packed;
+    lightImage_ = image;
+    lightStored_ = key;
+}
+
+const cl::Memory& Renderer::sampledShape() const {
+    if (ctx_->usesImages())
+        return shapeImage_;
+    return shapeStored_ == Storage::Float ? static_cast<const cl::Memory&>(*shapeBuffer_)
+                                          : shapePacked_;
+}
+
+const cl::Memory& Renderer::sampledLight() const {
+    if (ctx_->usesImages())
+        return lightImage_;
+    return lightStored_->storage == Storage::Float ? lightBuffer_ : lightPacked_;
 }
 
 Image Renderer::render(const RenderParams& params) {
     const Cues cues = cuesOf(params.mode);
     if (!(params.stepScale > 0.0) || !std::isfinite(params.stepScale))
         throw InputError("ray step must be a positive multiple of the reference step");
-    if (cues.lightVolume)
+    if (cues.lightVolume && params.lightStorage == Storage::Half) {
+        const glm::dvec3 i = params.keyLight.intensity;
+        if (std::max({i.x, i.y, i.z}) > kHalfMax)
+            throw InputError("half light storage holds light up to 65504, but the key light "
+                             "intensity is " +
+                             std::to_string(std::max({i.x, i.y, i.z})) +
+                             "; use float or 8bit light storage");
+    }
+    if (cues.lightVolume) {
         ensureLight(params, cues.rdrs10);
+        storeLight(params.lightStorage);
+    }
     if (cues.object)
-        ensureShape();
+        ensureShape(params.shapeStorage);
     RaycastParams rp =
         makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize, params);
+    setStorageDecode(rp, lightKey_ ? lightKey_->intensity : glm::dvec3(0.0),
+                     shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
                      spacing_, dims_);
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);
@@ -154,22 +264,19 @@ Image Renderer::render(const RenderParams& params) {
         imageBytes_ = bytes;
     }
     // One kernel object per option set, kept across frames (the program cache builds each once).
+    const StorageOptions storage{params.lightStorage, params.shapeStorage};
     auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
-                                                   ctx_->usesImages(), skipEmpty_)];
+                                                   ctx_->usesImages(), skipEmpty_, storage)];
     if (!raycast)
         raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
-                                                  skipEmpty_);
+                                                  skipEmpty_, storage);
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);
     const cl::Memory& dummy = images ? static_cast<const cl::Memory&>(dummyImage_)
                                      : static_cast<const cl::Memory&>(dummyBuffer_);
-    const cl::Memory& shape = !cues.object ? dummy
-                              : images     ? static_cast<const cl::Memory&>(shapeImage_)
-                                           : static_cast<const cl::Memory&>(*shapeBuffer_);
-    const cl::Memory& light = !cues.lightVolume ? dummy
-                              : images          ? static_cast<const cl::Memory&>(lightImage_)
-                                                : static_cast<const cl::Memory&>(lightBuffer_);
+    const cl::Memory& shape = cues.object ? sampledShape() : dummy;
+    const cl::Memory& light = cues.lightVolume ? sampledLight() : dummy;
     (*raycast)(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp);
 
     std::vector<cl_float4> pixels(std::size_t(params.width) * params.height);
@@ -186,7 +293,7 @@ Image Renderer::render(const RenderParams& params) {
 }
 
 std::vector<float> Renderer::shapeVolume() {
-    ensureShape();
+    computeShape();
     std::vector<float> g(std::size_t(dims_.x) * dims_.y * dims_.z);
     withClErrors("reading the shape volume", [&] {
         ctx_->queue().enqueueReadBuffer(*shapeBuffer_, CL_TRUE, 0, g.size() * sizeof(float),
@@ -210,6 +317,85 @@ std::vector<glm::vec3> Renderer::lightVolume(const RenderParams& params) {
     for (std::size_t i = 0; i < raw.size(); ++i)
         out[i] = {raw[i].s[0], raw[i].s[1], raw[i].s[2]};
     return out;
+}
+
+std::vector<std::uint8_t> Renderer::readSampled(const cl::Memory& memory, glm::ivec3 dims,
+                                                std::size_t bytesPerItem, const std::string& what) {
+    std::vector<std::uint8_t> raw(std::size_t(dims.x) * dims.y * dims.z * bytesPerItem);
+    withClErrors("reading " + what, [&] {
+        if (ctx_->usesImages()) {
+            cl::array<cl::size_type, 3> origin{0, 0, 0};
+            cl::array<cl::size_type, 3> region{cl::size_type(dims.x), cl::size_type(dims.y),
+                                               cl::size_type(dims.z)};
+            ctx_->queue().enqueueReadImage(static_cast<const cl::Image3D&>(memory), CL_TRUE, origin,
+                                           region, 0, 0, raw.data());
+        } else {
+            ctx_->queue().enqueueReadBuffer(static_cast<const cl::Buffer&>(memory), CL_TRUE, 0,
+                                            raw.size(), raw.data());
+        }
+    });
+    ctx_->finish();
+    return raw;
+}
+
+std::vector<float> Renderer::storedShapeVolume(Storage storage) {
+    ensureShape(storage);
+    const std::vector<std::uint8_t> raw =
+        readSampled(sampledShape(), dims_, shapeStorageBytes(storage), "the stored g volume");
+    std::vector<float> g(std::size_t(dims_.x) * dims_.y * dims_.z);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+        if (storage == Storage::Float) {
+            std::memcpy(&g[i], raw.data() + 4 * i, 4);
+        } else if (storage == Storage::Half) {
+            std::uint16_t h = 0;
+            std::memcpy(&h, raw.data() + 2 * i, 2);
+            g[i] = halfToFloat(h);
+        } else {
+            g[i] = shapeWindow_->decode(raw[i]);
+        }
+    }
+    return g;
+}
+
+std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
+    ensureLight(params, cuesOf(params.mode).rdrs10);
+    storeLight(params.lightStorage);
+    const Storage storage = params.lightStorage;
+    const std::size_t item = lightStorageBytes(storage);
+    const std::vector<std::uint8_t> raw =
+        readSampled(sampledLight(), lightDims_, item, "the stored light volume");
+    std::vector<glm::vec3> L(raw.size() / item);
+    for (std::size_t i = 0; i < L.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const std::uint8_t* at = raw.data() + i * item;
+            if (storage == Storage::Float) {
+                std::memcpy(&L[i][c], at + 4 * c, 4);
+            } else if (storage == Storage::Half) {
+                std::uint16_t h = 0;
+                std::memcpy(&h, at + 2 * c, 2);
+                L[i][c] = halfToFloat(h);
+            } else {
+                L[i][c] = decodeLightByte(at[c], float(lightKey_->intensity[c]));
+            }
+        }
+    return L;
+}
+
+Renderer::VolumeBytes Renderer::volumeBytes() const {
+    VolumeBytes b;
+    const bool images = ctx_->usesImages();
+    if (shapeBuffer_ && shapeStored_) {
+        const std::size_t n = std::size_t(dims_.x) * dims_.y * dims_.z;
+        b.shapeSampled = n * shapeStorageBytes(*shapeStored_);
+        b.shapeFloat = images || *shapeStored_ != Storage::Float ? n * sizeof(float) : 0;
+    }
+    if (lightStored_) {
+        const std::size_t n = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
+        b.lightSampled = n * lightStorageBytes(lightStored_->storage);
+        b.lightFloat =
+            images || lightStored_->storage != Storage::Float ? n * sizeof(cl_float4) : 0;
+    }
+    return b;
 }
 
 } // namespace keylight

@@ -9,6 +9,7 @@
 #include "host/empty_space.h"
 #include "host/light_volume.h"
 #include "host/raycast.h"
+#include "host/storage.h"
 
 #include <glm/glm.hpp>
 #include <map>
@@ -39,10 +40,25 @@ public:
     ClContext& context() { return *ctx_; }
     /// g volume as computed on the device (computes it if needed).
     std::vector<float> shapeVolume();
+    /// g volume as the ray cast samples it when stored as `storage`, decoded on the host (read
+    /// back from the image on the image path); computes and packs what is stale.
+    std::vector<float> storedShapeVolume(Storage storage);
+    /// The 8-bit g encoding's window: the g volume's own [min, max] (computes g if needed).
+    ByteWindow shapeWindow();
     /// Light volume for params as computed on the device (rgb per cell, x fastest).
     std::vector<glm::vec3> lightVolume(const RenderParams& params);
+    /// Light volume as the ray cast samples it in params.lightStorage, decoded (rgb per cell).
+    std::vector<glm::vec3> storedLightVolume(const RenderParams& params);
     glm::ivec3 lightDims(const RenderParams& params) const;
     const std::vector<glm::vec4>& transferTable() const { return table_; }
+
+    /// Device bytes of the computed volumes: what the ray cast samples (in its stored format) and
+    /// the float working copy kept beside it so that a storage change only repacks (0 where the
+    /// sampled volume is the float buffer itself); 0 for a volume not computed yet.
+    struct VolumeBytes {
+        std::size_t shapeSampled = 0, shapeFloat = 0, lightSampled = 0, lightFloat = 0;
+    };
+    VolumeBytes volumeBytes() const;
 
 private:
     struct LightKey {
@@ -52,11 +68,25 @@ private:
         std::uint64_t transferVersion;
         bool operator==(const LightKey& o) const;
     };
-    void ensureShape();
+    /// What a stored (sampled) copy was made from; a change of either repacks it.
+    struct StoredKey {
+        Storage storage;
+        std::uint64_t version;
+        bool operator==(const StoredKey& o) const {
+            return storage == o.storage && version == o.version;
+        }
+    };
+    void computeShape();
+    void ensureShape(Storage storage);
     void ensureLight(const RenderParams& params, bool rdrs10);
+    void storeLight(Storage storage);
+    const cl::Memory& sampledShape() const;
+    const cl::Memory& sampledLight() const;
+    std::vector<std::uint8_t> readSampled(const cl::Memory& memory, glm::ivec3 dims,
+                                          std::size_t bytesPerItem, const std::string& what);
     cl::Buffer allocate(std::size_t bytes, const std::string& what);
-    cl::Image3D imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims, bool rgba,
-                                const std::string& what);
+    cl::Image3D imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims,
+                                const cl::ImageFormat& format, const std::string& what);
 
     std::shared_ptr<ClContext> ctx_;
     glm::ivec3 dims_;
@@ -67,12 +97,21 @@ private:
 
     cl::Buffer volumeBuffer_, transferBuffer_, dummyBuffer_;
     cl::Image3D volumeImage_, dummyImage_;
-    std::optional<cl::Buffer> shapeBuffer_;
+    std::optional<cl::Buffer> shapeBuffer_; ///< float g (shape_filter.cl)
+    std::optional<ByteWindow> shapeWindow_;
+    std::optional<Storage> shapeStored_; ///< format of shapePacked_ / shapeImage_
+    cl::Buffer shapePacked_;             ///< half or 8-bit g (buffer path)
     cl::Image3D shapeImage_;
-    cl::Buffer lightBuffer_, sliceBuffers_[2], productBuffer_;
+    cl::Buffer lightBuffer_, sliceBuffers_[2], productBuffer_; ///< float light (the sweep)
+    cl::Buffer lightPacked_; ///< half or 8-bit light (buffer path)
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
     std::optional<LightKey> lightKey_;
+    std::uint64_t lightVersion_ = 0; ///< sweeps so far
+    std::optional<StoredKey> lightStored_;
+    std::map<Storage, std::unique_ptr<ShapePackKernel>> shapePack_;
+    std::map<Storage, std::unique_ptr<LightPackKernel>> lightPack_;
+    std::map<std::pair<cl_channel_order, cl_channel_type>, bool> imageFormatWorks_;
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
     std::map<std::pair<bool, bool>, std::unique_ptr<LightPropagationKernels>> lightKernels_;

@@ -4,9 +4,12 @@
 // Options (each cue is compiled out when its mode does not use it, never multiplied by 1):
 //   KL_CUE_GI (light volume), KL_CUE_L (fill light, needs the gradient), KL_CUE_O (shape factor),
 //   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers),
-//   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image).
+//   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
+//   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
+//   decoded with p.lightDecode and p.shapeDecode).
 #include "sampling.clh"
 #include "shared_types.clh"
+#include "storage.clh"
 #include "transfer.clh"
 
 #ifdef KL_CUE_L
@@ -69,7 +72,7 @@ inline float kl_exit(float3 origin, float3 inv, float3 lo, float3 hi) {
     return fmin(fmin(tmax.x, tmax.y), tmax.z);
 }
 
-__kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID light,
+__kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
                       __global const float4* transfer, __global const uchar* occupancy,
                       __global float4* image, RaycastParams p) {
     const int px = get_global_id(0), py = get_global_id(1);
@@ -140,13 +143,14 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SCALAR_GRID shape, KL_RGBA_GRID 
         const float alpha = -expm1(logT);
         float3 c = tf.xyz;
 #ifdef KL_CUE_GI
-        c *= phase * kl_sample_rgba(light, p.lightDims.xyz, u * p.lightCellScale.xyz).xyz;
+        c *= phase *
+             kl_sample_light(light, p.lightDims.xyz, u * p.lightCellScale.xyz, p.lightDecode);
 #endif
 #ifdef KL_CUE_L
         c *= kl_fill_light(volume, &p, pos, u, dir);
 #endif
 #ifdef KL_CUE_O
-        c *= clamp(kl_sample_scalar(shape, n, u) + p.shading.x, 0.0f, 1.0f);
+        c *= clamp(kl_sample_shape(shape, n, u, p.shapeDecode.xy) + p.shading.x, 0.0f, 1.0f);
 #endif
         acc += transmittance * alpha * c;
         transmittance *= 1.0f - alpha;

@@ -5,7 +5,8 @@ add_executable(image_tests
   volume_agreement_test.cpp
   image_agreement_test.cpp
   golden_test.cpp
-  batch_test.cpp)
+  batch_test.cpp
+  storage_agreement_test.cpp)
 target_link_libraries(image_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_compare keylight_flags)
 target_compile_definitions(image_tests PRIVATE
@@ -14,7 +15,8 @@ target_compile_definitions(image_tests PRIVATE
   KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(image_tests keylight)
 foreach(method loopvec cbs)
-  foreach(group shape-agreement light-agreement scene-agreement golden batch)
+  foreach(group shape-agreement light-agreement scene-agreement golden batch storage-agreement
+          storage-agreement-half-g)
     keylight_add_test(NAME image_${group}_${method} TARGET image_tests LABELS image
       ARGS "[${group}]" ENV "POCL_WORK_GROUP_METHOD=${method}")
   endforeach()
@@ -28,3 +30,7 @@ keylight_add_test(NAME image_scene-agreement_images TARGET image_tests LABELS im
   ARGS "[scene-agreement]" ENV "KEYLIGHT_SAMPLING=image")
 keylight_add_test(NAME image_light-agreement_images TARGET image_tests LABELS image
   ARGS "[light-agreement]" ENV "KEYLIGHT_SAMPLING=image")
+foreach(group storage-agreement storage-agreement-half-g)
+  keylight_add_test(NAME image_${group}_images TARGET image_tests LABELS image
+    ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=image")
+endforeach()

@@ -7,7 +7,10 @@ set(variants
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_ORTHO -DKL_USE_IMAGES"
   "-DKL_RDRS10"
-  "-DKL_RDRS10 -DKL_USE_IMAGES")
+  "-DKL_RDRS10 -DKL_USE_IMAGES"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_HALF -DKL_SHAPE_BYTE"
+  "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF -DKL_USE_IMAGES")
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
   if(NOT name MATCHES "\\.cl$")
@@ -35,10 +38,11 @@ add_executable(kernel_tests
   light_volume_test.cpp
   raycast_test.cpp
   recompute_test.cpp
-  empty_space_test.cpp)
+  empty_space_test.cpp
+  storage_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_flags)
 foreach(sampling buffer image)
-  foreach(group build shape light raycast recompute skip)
+  foreach(group build shape light raycast recompute skip storage storage-half-g)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()

@@ -16,7 +16,11 @@ TEST_CASE("every kernel variant builds on the device", "[build]") {
                                                "-DKL_CUE_O",
                                                "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O",
                                                "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_ORTHO",
-                                               "-DKL_RDRS10"};
+                                               "-DKL_RDRS10",
+                                               "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_HALF "
+                                               "-DKL_SHAPE_HALF",
+                                               "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE "
+                                               "-DKL_SHAPE_BYTE"};
     int built = 0, files = 0;
     for (const auto& [name, source] : embeddedKernelSources()) {
         if (name.size() < 3 || name.substr(name.size() - 3) != ".cl")
@@ -33,7 +37,7 @@ TEST_CASE("every kernel variant builds on the device", "[build]") {
             }
         }
     }
-    CHECK(files >= 3);
+    CHECK(files >= 4);
     CHECK(built == files * int(variants.size()));
 }
 

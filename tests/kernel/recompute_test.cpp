@@ -1,5 +1,6 @@
 // METHOD.md "what is recomputed when": each change enqueues exactly the kernels the table says.
 #include "host/renderer.h"
+#include "host/storage.h"
 #include "tests/support/cl_fixture.h"
 #include "tests/support/volumes.h"
 
@@ -133,4 +134,119 @@ TEST_CASE("a mode without a cue never computes its volume", "[recompute]") {
     local.render(p);
     CHECK(ctx->enqueues("light_entry") == 0);
     CHECK(ctx->enqueues("shape_filter") == 0);
+}
+
+// Storage (docs/model.md "Storage precision"): a change repacks the float volume that is still
+// valid; the light sweep and the shape filter do not run again, and c stays free with 8-bit g.
+TEST_CASE("a storage change repacks without recomputing", "[recompute]") {
+    auto ctx = test::testContext();
+    const Volume v = test::blobVolume({20, 16, 12}, {1, 1, 1}, 5);
+    Renderer renderer(ctx, v, test::rampTf({1, 1, 1}, {1, 0.5, 0.2}, 0.0, 0.5));
+    ctx->resetStats();
+    RenderParams p;
+    p.width = p.height = 16;
+    p.mode = Mode::GI_L_O;
+    p.keyLight.direction = {1, 0.2, 0.1};
+    p.light.scale = 1.0;
+    const std::uint64_t slices = 19;
+    struct Packs {
+        std::uint64_t sweeps, filters, range, lightHalf, lightByte, shapeHalf, shapeByte, raycast;
+        bool operator==(const Packs& o) const {
+            return sweeps == o.sweeps && filters == o.filters && range == o.range &&
+                   lightHalf == o.lightHalf && lightByte == o.lightByte &&
+                   shapeHalf == o.shapeHalf && shapeByte == o.shapeByte && raycast == o.raycast;
+        }
+    };
+    auto packs = [&] {
+        return Packs{ctx->enqueues("light_transmit"),  ctx->enqueues("shape_filter"),
+                     ctx->enqueues("shape_range"),     ctx->enqueues("light_pack_half"),
+                     ctx->enqueues("light_pack_byte"), ctx->enqueues("shape_pack_half"),
+                     ctx->enqueues("shape_pack_byte"), ctx->enqueues("raycast")};
+    };
+    auto expectDelta = [&](const char* what, Packs before, Packs delta) {
+        const Packs a = packs();
+        const Packs got{a.sweeps - before.sweeps,       a.filters - before.filters,
+                        a.range - before.range,         a.lightHalf - before.lightHalf,
+                        a.lightByte - before.lightByte, a.shapeHalf - before.shapeHalf,
+                        a.shapeByte - before.shapeByte, a.raycast - before.raycast};
+        INFO(what << ": sweeps " << got.sweeps << " filters " << got.filters << " range "
+                  << got.range << " light packs " << got.lightHalf << "/" << got.lightByte
+                  << " shape packs " << got.shapeHalf << "/" << got.shapeByte << " ray casts "
+                  << got.raycast);
+        CHECK(got == delta);
+    };
+    const bool halfG =
+        !ctx->usesImages() || imageFormatWorks(*ctx, storageImageFormat(Storage::Half, false));
+
+    Packs c = packs();
+    renderer.render(p);
+    expectDelta("first frame, float: sweep, filter, no pack", c, {slices, 1, 0, 0, 0, 0, 0, 1});
+
+    c = packs();
+    p.lightStorage = Storage::Half;
+    renderer.render(p);
+    p.lightStorage = Storage::Byte;
+    renderer.render(p);
+    expectDelta("light storage half, then 8-bit: two light packs, no sweep", c,
+                {0, 0, 0, 1, 1, 0, 0, 2});
+
+    c = packs();
+    p.lightStorage = Storage::Float;
+    renderer.render(p);
+    p.lightStorage = Storage::Byte;
+    renderer.render(p);
+    expectDelta("back to float (the float light is still there), then 8-bit again: one pack", c,
+                {0, 0, 0, 0, 1, 0, 0, 2});
+
+    c = packs();
+    p.camera.azimuthDeg += 40;
+    renderer.render(p);
+    expectDelta("camera move with 8-bit light: ray cast only", c, {0, 0, 0, 0, 0, 0, 0, 1});
+
+    c = packs();
+    p.keyLight.direction = {1, -0.3, 0.2};
+    renderer.render(p);
+    expectDelta("key light move with 8-bit light: sweep and pack", c,
+                {slices, 0, 0, 0, 1, 0, 0, 1});
+
+    c = packs();
+    p.shapeStorage = Storage::Byte;
+    renderer.render(p);
+    expectDelta("g storage 8-bit: g range and pack, no filter", c, {0, 0, 1, 0, 0, 0, 1, 1});
+
+    c = packs();
+    p.c = -0.6;
+    renderer.render(p);
+    p.c = 1.5;
+    renderer.render(p);
+    expectDelta("c with 8-bit g: ray cast only", c, {0, 0, 0, 0, 0, 0, 0, 2});
+
+    if (halfG) {
+        c = packs();
+        p.shapeStorage = Storage::Half;
+        renderer.render(p);
+        expectDelta("g storage half: pack, no filter", c, {0, 0, 0, 0, 0, 1, 0, 1});
+    } else {
+        WARN("half g not checked: the device samples single-channel half images wrongly");
+    }
+
+    c = packs();
+    p.shapeStorage = Storage::Float;
+    renderer.render(p);
+    p.shapeStorage = Storage::Byte;
+    renderer.render(p);
+    expectDelta("g back to float, then 8-bit: the range is kept, one pack", c,
+                {0, 0, 0, 0, 0, 0, 1, 2});
+
+    c = packs();
+    p.mode = Mode::GI;
+    p.shapeStorage = Storage::Half;
+    renderer.render(p);
+    expectDelta("GI samples no g: its storage is not packed", c, {0, 0, 0, 0, 0, 0, 0, 1});
+
+    c = packs();
+    p.mode = Mode::Local;
+    p.lightStorage = Storage::Half;
+    renderer.render(p);
+    expectDelta("LOCAL samples no light: its storage is not packed", c, {0, 0, 0, 0, 0, 0, 0, 1});
 }

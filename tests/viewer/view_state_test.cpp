@@ -47,6 +47,8 @@ void requireSame(const RenderParams& a, const RenderParams& b) {
     CHECK(sameBits(a.fill.kd, b.fill.kd));
     CHECK(sameBits(a.fill.ks, b.fill.ks));
     CHECK(sameBits(a.fill.shininess, b.fill.shininess));
+    CHECK(a.lightStorage == b.lightStorage);
+    CHECK(a.shapeStorage == b.shapeStorage);
     REQUIRE(a.fill.position.has_value() == b.fill.position.has_value());
     if (a.fill.position)
         CHECK(v3(*a.fill.position, *b.fill.position));
@@ -82,6 +84,8 @@ ViewState randomView(std::mt19937_64& rng) {
     p.fill.shininess = u(rng) * 200;
     if (rng() % 2)
         p.fill.position = glm::dvec3(u(rng) * 1e5, -u(rng), u(rng) * 1e-7);
+    p.lightStorage = allStorages()[rng() % allStorages().size()];
+    p.shapeStorage = allStorages()[rng() % allStorages().size()];
     v.transferFunction = rng() % 2 ? "bonsai" : "/data/presets/my preset.json";
     v.volume = rng() % 2 ? "" : "../shared/datasets/bonsai_zfp8/bonsai_zfp8.nhdr";
     return v;
@@ -149,6 +153,9 @@ TEST_CASE("bad values name the file and the key", "[view_state]") {
     CHECK_THAT(with(P("/camera/up"), "sideways"), Catch::Contains("camera.up"));
     CHECK_THAT(with(P("/fill_light/position"), "here"), Catch::Contains("fill_light.position"));
     CHECK_THAT(with(P("/step"), nullptr), Catch::Contains("'step'")); // NaN is written as null
+    CHECK_THAT(with(P("/storage/light"), "double"),
+               Catch::Contains("storage.light") && Catch::Contains("8bit"));
+    CHECK_THAT(with(P("/storage/shape"), 8), Catch::Contains("storage.shape"));
     CHECK_THAT(with(P("/format"), "paraview"), Catch::Contains("not a keylight view"));
     CHECK_THAT(with(P("/version"), 2), Catch::Contains("'version'"));
     CHECK_THAT(with(P("/camera/zoom"), 2),
