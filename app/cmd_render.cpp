@@ -4,6 +4,7 @@
 #include "common/image.h"
 #include "common/params.h"
 #include "common/scene.h"
+#include "common/storage.h"
 #include "common/transfer_function.h"
 #include "common/view_state.h"
 #include "common/volume_io.h"
@@ -15,6 +16,7 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -48,6 +50,8 @@ struct RenderOptions {
     std::string fillPos;
     std::string background = "1,1,1";
     double earlyTermination = 1e-3;
+    std::string lightStorage = "float";
+    std::string shapeStorage = "float";
     std::string window;
     std::string dims;
     std::string type;
@@ -166,6 +170,23 @@ RenderParams makeParams(const RenderOptions& o, RenderParams p) {
     number("--early-termination", o.earlyTermination, 0.0, 1.0, p.earlyTermination);
     if (!o.fillPos.empty())
         p.fill.position = parseVec3("--fill-pos", o.fillPos);
+    for (const auto& [flag, text, target] : {std::tuple<const char*, const std::string&, Storage&>{
+                                                 "--light-storage", o.lightStorage, p.lightStorage},
+                                             {"--shape-storage", o.shapeStorage, p.shapeStorage}}) {
+        if (!o.use(flag))
+            continue;
+        auto storage = parseStorage(text);
+        if (!storage)
+            throw InputError(std::string(flag) + " '" + text + "': expected float, half or 8bit");
+        target = *storage;
+    }
+    const glm::dvec3& intensity = p.keyLight.intensity;
+    if (p.lightStorage == Storage::Half &&
+        std::max({intensity.x, intensity.y, intensity.z}) > kHalfMax)
+        throw InputError("--light-storage half: half light storage holds light up to 65504, but "
+                         "the key light intensity (--light-intensity) reaches " +
+                         std::to_string(std::max({intensity.x, intensity.y, intensity.z})) +
+                         "; use float or 8bit light storage");
     if (o.use("--background")) {
         p.background = parseVec3("--background", o.background, "R,G,B");
         for (int i = 0; i < 3; ++i)
@@ -234,6 +255,19 @@ void printProfile(ClContext& ctx, double loadMs, double renderMs) {
                 renderMs, ctx.programs().builds());
 }
 
+// Device memory of the computed volumes in their stored formats (and the float copies kept to
+// repack them), for the last frame's storage choice.
+void printVolumeBytes(const Renderer& renderer, const RenderParams& p) {
+    const Renderer::VolumeBytes b = renderer.volumeBytes();
+    const auto mib = [](std::size_t bytes) { return double(bytes) / (1 << 20); };
+    if (b.lightSampled)
+        std::printf("light volume: %s %.2f MiB sampled, float working copy %.2f MiB\n",
+                    storageName(p.lightStorage), mib(b.lightSampled), mib(b.lightFloat));
+    if (b.shapeSampled)
+        std::printf("g volume: %s %.2f MiB sampled, float working copy %.2f MiB\n",
+                    storageName(p.shapeStorage), mib(b.shapeSampled), mib(b.shapeFloat));
+}
+
 void runRender(const RenderOptions& given) {
     // A saved view (keylight view's Ctrl+S) supplies volume, transfer function and parameters;
     // flags given on the command line override it.
@@ -294,6 +328,9 @@ void runRender(const RenderOptions& given) {
     std::vector<glm::vec4> table;
     if (o.backend == "reference") {
         table = tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi});
+        if (params.lightStorage != Storage::Float || params.shapeStorage != Storage::Float)
+            std::fprintf(stderr, "keylight: the reference renderer works in double precision and "
+                                 "ignores --light-storage and --shape-storage\n");
     } else {
         ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
         renderer = std::make_unique<Renderer>(ctx, volume, tf);
@@ -317,9 +354,10 @@ void runRender(const RenderOptions& given) {
     }
     const auto t2 = Clock::now();
     if (o.profile) {
-        if (ctx)
+        if (ctx) {
             printProfile(*ctx, ms(t0, t1), ms(t1, t2));
-        else
+            printVolumeBytes(*renderer, frames.back());
+        } else
             std::printf("reference renderer: volume load %.1f ms, %d frame(s) %.1f ms\n",
                         ms(t0, t1), count, ms(t1, t2));
     }
@@ -380,6 +418,13 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--background", o->background, "Background R,G,B")->capture_default_str();
     cmd->add_option("--early-termination", o->earlyTermination,
                     "Stop a ray when its transmittance falls below this (0: never)")
+        ->capture_default_str();
+    cmd->add_option("--light-storage", o->lightStorage,
+                    "Light volume storage the ray cast samples: float, half or 8bit (L / I)")
+        ->capture_default_str();
+    cmd->add_option("--shape-storage", o->shapeStorage,
+                    "g volume storage the ray cast samples: float, half or 8bit (over g's own "
+                    "min..max)")
         ->capture_default_str();
     cmd->add_option("--window", o->window,
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255, "
