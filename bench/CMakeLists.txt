@@ -8,7 +8,8 @@ add_library(keylight_bench STATIC
   latency.cpp
   error_sweep.cpp
   scaling.cpp
-  ceiling.cpp)
+  ceiling.cpp
+  storage.cpp)
 target_include_directories(keylight_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(keylight_bench
   PUBLIC keylight_host keylight_common nlohmann_json::nlohmann_json

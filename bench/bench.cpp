@@ -19,6 +19,8 @@ const char* partName(Part part) {
         return "scaling";
     case Part::Ceiling:
         return "ceiling";
+    case Part::Storage:
+        return "storage";
     }
     return "?";
 }
@@ -31,8 +33,8 @@ std::optional<Part> parsePart(const std::string& name) {
 }
 
 const std::vector<Part>& allParts() {
-    static const std::vector<Part> parts = {Part::Table1, Part::Latency, Part::Error, Part::Scaling,
-                                            Part::Ceiling};
+    static const std::vector<Part> parts = {Part::Table1,  Part::Latency, Part::Error,
+                                            Part::Scaling, Part::Ceiling, Part::Storage};
     return parts;
 }
 
@@ -50,6 +52,20 @@ static void warmKernels(Bench& bench) {
         renderer.render(p);
         p.keyLight.direction = {1.0, -0.5, 0.3};
         renderer.render(p);
+        for (Storage storage : {Storage::Half, Storage::Byte}) { // the storage variants, packs
+            for (auto [light, shape] : {std::pair{storage, storage},
+                                        {storage, Storage::Float},
+                                        {Storage::Float, storage}}) {
+                p.lightStorage = light;
+                p.shapeStorage = shape;
+                try {
+                    renderer.render(p);
+                } catch (const Error& e) { // the parts say so where they would use it
+                    bench.progress(std::string("  not warmed: ") + e.what());
+                }
+            }
+        }
+        p.lightStorage = p.shapeStorage = Storage::Float;
     }
 }
 
@@ -88,6 +104,9 @@ void run(const Options& options) {
             break;
         case Part::Ceiling:
             all["ceiling"] = runCeiling(bench);
+            break;
+        case Part::Storage:
+            all["storage"] = runStorage(bench);
             break;
         }
         std::fflush(stdout);

@@ -15,9 +15,10 @@ namespace keylight::bench {
 enum class Level { Full, Quick, Smoke };
 
 /// The benchmark parts, in the order they run.
-enum class Part { Table1, Latency, Error, Scaling, Ceiling };
+enum class Part { Table1, Latency, Error, Scaling, Ceiling, Storage };
 
-const char* partName(Part part); ///< "table1", "latency", "error", "scaling", "ceiling"
+/// "table1", "latency", "error", "scaling", "ceiling", "storage"
+const char* partName(Part part);
 std::optional<Part> parsePart(const std::string& name);
 const std::vector<Part>& allParts();
 const char* levelName(Level level); ///< "full", "quick", "smoke"

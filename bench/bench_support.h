@@ -107,6 +107,7 @@ nlohmann::json runLatency(Bench& bench);
 nlohmann::json runErrorSweep(Bench& bench);
 nlohmann::json runScaling(Bench& bench);
 nlohmann::json runCeiling(Bench& bench);
+nlohmann::json runStorage(Bench& bench);
 
 /// The four Table 1 volumes from the shared datasets (those present), or a synthetic stand-in
 /// under --smoke; the upsampled 512x512x373 backpack too when withUpsampled.

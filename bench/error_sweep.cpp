@@ -1,7 +1,9 @@
 // Part 3: run time against error. Each point of a (ray step, light scale, early termination)
-// grid is timed on the device and compared with the converged reference E2 (METHOD.md).
+// grid is timed on the device and compared with the converged reference E2 (METHOD.md); then the
+// storage precision of the light and g volumes (float, half, 8-bit) at two of those points.
 #include "bench/bench_support.h"
 #include "bench/plot.h"
+#include "common/error.h"
 #include "compare/image_diff.h"
 #include "reference/reference_renderer.h"
 
@@ -24,11 +26,37 @@ constexpr double kGoodPsnr = 40.0;       // the error a suggested default must s
 
 struct Point {
     double step = 0, scale = 0, termination = 0;
+    Mode mode = Mode::GI_L_O;
+    Storage lightStorage = Storage::Float, shapeStorage = Storage::Float;
     double raycastMs = 0, lightMs = 0;
     DiffMetrics metrics;
     bool front = false;
     double frameMs() const { return raycastMs + lightMs; }
 };
+
+// The storage axis (issue 4): at the current default and at E2's own discretization (where only
+// float rounding and the storage remain), light storage in GI (the light volume alone) and g
+// storage, alone and with the same light storage, in GI+L+O.
+struct StorageCase {
+    Mode mode;
+    Storage light, shape;
+};
+const StorageCase kStorageCases[] = {
+    {Mode::GI, Storage::Float, Storage::Float},    {Mode::GI, Storage::Half, Storage::Float},
+    {Mode::GI, Storage::Byte, Storage::Float},     {Mode::GI_L_O, Storage::Float, Storage::Float},
+    {Mode::GI_L_O, Storage::Float, Storage::Half}, {Mode::GI_L_O, Storage::Float, Storage::Byte},
+    {Mode::GI_L_O, Storage::Half, Storage::Half},  {Mode::GI_L_O, Storage::Byte, Storage::Byte}};
+struct SweepSetting {
+    const char* name;
+    double step, scale, termination;
+};
+const SweepSetting kStorageSettings[] = {{"default", 0.5, 0.5, 1e-3},
+                                         {"E2 discretization", kReferenceStep, 1.0, 0.0}};
+
+std::string storageLabel(const Point& p) {
+    return format("%s light %s g %s", modeName(p.mode), storageName(p.lightStorage),
+                  p.mode == Mode::GI ? "-" : storageName(p.shapeStorage));
+}
 
 std::uint64_t fnv1a(const std::string& text, std::uint64_t h = 1469598103934665603ull) {
     for (unsigned char c : text) {
@@ -136,6 +164,41 @@ const Point* suggestion(const std::vector<Point>& points) {
     return best;
 }
 
+// PSNR against time of the storage points: each mode against its own E2.
+void plotStorage(Bench& bench, const BenchVolume& bv, const std::vector<Point>& points, int size) {
+    PlotSpec spec;
+    spec.title = format("%s %dx%dx%d, %dx%d: storage of the light and g volumes", bv.key.c_str(),
+                        bv.volume.dims.x, bv.volume.dims.y, bv.volume.dims.z, size, size);
+    spec.xLabel = "ray cast + light sweep (and pack) kernel time per frame (ms, log)";
+    spec.yLabel = "PSNR against E2 of the same mode (dB)";
+    spec.logX = true;
+    const glm::ivec3 colours[] = {{200, 30, 30}, {30, 110, 200}, {30, 160, 60}};
+    for (const StorageCase& sc : kStorageCases) {
+        PlotSeries series;
+        Point probe;
+        probe.mode = sc.mode;
+        probe.lightStorage = sc.light;
+        probe.shapeStorage = sc.shape;
+        series.name = storageLabel(probe);
+        const bool both = sc.mode == Mode::GI_L_O && sc.light != Storage::Float;
+        series.rgb = colours[int(sc.mode == Mode::GI ? sc.light : sc.shape)];
+        series.marker = sc.mode == Mode::GI ? Marker::Dot
+                        : both              ? Marker::Triangle
+                                            : Marker::Square;
+        for (const auto& p : points)
+            if (p.mode == sc.mode && p.lightStorage == sc.light && p.shapeStorage == sc.shape)
+                series.points.push_back({p.frameMs(), std::min(p.metrics.psnr, 200.0)});
+        spec.series.push_back(series);
+    }
+    spec.notes.push_back("colour: float, half, 8bit");
+    spec.notes.push_back("dot: GI, light storage");
+    spec.notes.push_back("square: GI+L+O, g storage");
+    spec.notes.push_back("triangle: GI+L+O, both");
+    spec.notes.push_back("left group: the default;");
+    spec.notes.push_back("right: step 1/8, light 1, ET 0");
+    writePlot(bench.path("error_" + bv.key + "_storage.png"), spec);
+}
+
 void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& points,
                const Point* suggested, int size) {
     PlotSpec spec;
@@ -221,8 +284,9 @@ nlohmann::json runErrorSweep(Bench& bench) {
     out["reference"] =
         format("E2: step %g x Delta0, light scale 1, early termination 0, double", kReferenceStep);
     out["time"] = "ray cast + light sweep kernel time of one frame (profiling events), median";
-    out["not_measured"] = {{"storage precision of the light and g volumes (half, 8-bit)",
-                            "not measured: renderer stores float only"}};
+    out["storage"] = "light storage in GI, g storage (alone and with the same light storage) in "
+                     "GI+L+O, each against E2 of its mode, at the current default and at E2's "
+                     "discretization (step 1/8, light scale 1, no early termination)";
     out["volumes"] = nlohmann::json::array();
     std::vector<std::vector<std::string>> rows;
     std::printf("\n== Run time against error: GI+L+O at %dx%d against the converged reference "
@@ -231,8 +295,8 @@ nlohmann::json runErrorSweep(Bench& bench) {
     std::printf("   time = ray cast + light sweep kernel ms of one frame, median of %d; Pareto "
                 "front on (time, RMSE); suggestion = cheapest front point with PSNR >= %g dB\n",
                 bench.reps(), kGoodPsnr);
-    std::printf("   not measured: storage precision of light and g volumes (half, 8-bit): "
-                "renderer stores float only\n");
+    std::printf("   then the storage of the light and g volumes (float, half, 8bit), each mode "
+                "against its own E2\n");
     std::map<std::string, std::vector<double>> worstPsnr, relTime; // over volumes, per point
     for (const BenchVolume& bv : volumes) {
         RenderParams base = benchParams(Mode::GI_L_O, size);
@@ -283,13 +347,64 @@ nlohmann::json runErrorSweep(Bench& bench) {
         const Point* suggested = suggestion(points);
         plotSweep(bench, bv, points, suggested, size);
 
+        // Storage: the frame after a key-light change as above (sweep, pack and ray cast); the g
+        // pack runs once per volume and storage, so the warm-up frame takes it.
+        std::map<Mode, Image> references = {{Mode::GI_L_O, reference}};
+        RenderParams giRef = refParams;
+        giRef.mode = Mode::GI;
+        double giRefMs = 0;
+        bool giCached = false;
+        references[Mode::GI] = referenceImage(bench, bv, giRef, &giRefMs, &giCached);
+        std::vector<Point> storagePoints;
+        for (const SweepSetting& setting : kStorageSettings)
+            for (const StorageCase& sc : kStorageCases) {
+                Point pt;
+                pt.step = setting.step;
+                pt.scale = setting.scale;
+                pt.termination = setting.termination;
+                pt.mode = sc.mode;
+                pt.lightStorage = sc.light;
+                pt.shapeStorage = sc.shape;
+                bench.progress(format("%s: storage %s at the %s setting", bv.key.c_str(),
+                                      storageLabel(pt).c_str(), setting.name));
+                RenderParams p = benchParams(sc.mode, size);
+                p.stepScale = setting.step;
+                p.light.scale = setting.scale;
+                p.earlyTermination = setting.termination;
+                p.lightStorage = sc.light;
+                p.shapeStorage = sc.shape;
+                std::vector<double> ray, light;
+                Image image;
+                try {
+                    for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                        renderer.setTransferFunction(bv.tf);
+                        const FrameTime ft = timeFrame(renderer, p, &image);
+                        if (i < bench.warmups())
+                            continue;
+                        ray.push_back(ft.stages.raycast);
+                        light.push_back(ft.stages.light);
+                    }
+                } catch (const Error& e) { // a format the device's image path cannot sample
+                    bench.progress("  skipped: " + std::string(e.what()));
+                    continue;
+                }
+                pt.raycastMs = median(ray);
+                pt.lightMs = median(light);
+                pt.metrics = compareImages(references[sc.mode], image);
+                storagePoints.push_back(pt);
+            }
+        plotStorage(bench, bv, storagePoints, size);
+
         nlohmann::json pts = nlohmann::json::array();
         const Point* def = nullptr;
         for (const auto& p : points) {
             if (isDefault(p))
                 def = &p;
             const double psnr = std::min(p.metrics.psnr, 999.0);
-            pts.push_back({{"step", p.step},
+            pts.push_back({{"mode", modeName(p.mode)},
+                           {"light_storage", storageName(p.lightStorage)},
+                           {"shape_storage", storageName(p.shapeStorage)},
+                           {"step", p.step},
                            {"light_scale", p.scale},
                            {"early_termination", p.termination},
                            {"raycast_ms", p.raycastMs},
@@ -300,11 +415,12 @@ nlohmann::json runErrorSweep(Bench& bench) {
                            {"ssim", p.metrics.ssim},
                            {"max_abs", p.metrics.maxAbs},
                            {"pareto", p.front}});
-            rows.push_back({bv.key, format("%g", p.step), format("%g", p.scale),
-                            format("%g", p.termination), format("%.4g", p.raycastMs),
-                            format("%.4g", p.lightMs), format("%.4g", p.frameMs()),
-                            format("%.6g", p.metrics.rmse), format("%.4g", psnr),
-                            format("%.6g", p.metrics.ssim), p.front ? "1" : "0"});
+            rows.push_back(
+                {bv.key, modeName(p.mode), storageName(p.lightStorage), storageName(p.shapeStorage),
+                 format("%g", p.step), format("%g", p.scale), format("%g", p.termination),
+                 format("%.4g", p.raycastMs), format("%.4g", p.lightMs),
+                 format("%.4g", p.frameMs()), format("%.6g", p.metrics.rmse), format("%.4g", psnr),
+                 format("%.6g", p.metrics.ssim), p.front ? "1" : "0"});
             const std::string k = format("%g/%g/%g", p.step, p.scale, p.termination);
             worstPsnr[k].push_back(p.metrics.psnr);
             relTime[k].push_back(0.0); // set below, once the default point is known
@@ -313,6 +429,33 @@ nlohmann::json runErrorSweep(Bench& bench) {
         for (const auto& p : points)
             relTime[format("%g/%g/%g", p.step, p.scale, p.termination)].back() =
                 def && def->frameMs() > 0 ? p.frameMs() / def->frameMs() : p.frameMs();
+        nlohmann::json storageJson = nlohmann::json::array();
+        for (const auto& p : storagePoints) {
+            const double psnr = std::min(p.metrics.psnr, 999.0);
+            storageJson.push_back(
+                {{"mode", modeName(p.mode)},
+                 {"light_storage", storageName(p.lightStorage)},
+                 {"shape_storage", p.mode == Mode::GI
+                                       ? nlohmann::json(nullptr)
+                                       : nlohmann::json(storageName(p.shapeStorage))},
+                 {"step", p.step},
+                 {"light_scale", p.scale},
+                 {"early_termination", p.termination},
+                 {"raycast_ms", p.raycastMs},
+                 {"light_ms", p.lightMs},
+                 {"frame_ms", p.frameMs()},
+                 {"rmse", p.metrics.rmse},
+                 {"psnr", psnr},
+                 {"ssim", p.metrics.ssim},
+                 {"max_abs", p.metrics.maxAbs}});
+            rows.push_back({bv.key, modeName(p.mode), storageName(p.lightStorage),
+                            p.mode == Mode::GI ? "-" : storageName(p.shapeStorage),
+                            format("%g", p.step), format("%g", p.scale),
+                            format("%g", p.termination), format("%.4g", p.raycastMs),
+                            format("%.4g", p.lightMs), format("%.4g", p.frameMs()),
+                            format("%.6g", p.metrics.rmse), format("%.4g", psnr),
+                            format("%.6g", p.metrics.ssim), "-"});
+        }
         out["volumes"].push_back(
             {{"volume", bv.key},
              {"dims", format("%dx%dx%d", bv.volume.dims.x, bv.volume.dims.y, bv.volume.dims.z)},
@@ -320,6 +463,9 @@ nlohmann::json runErrorSweep(Bench& bench) {
              {"reference_ms", refMs},
              {"reference_cached", cached},
              {"points", pts},
+             {"storage_points", storageJson},
+             {"gi_reference_ms", giRefMs},
+             {"storage_plot", "error_" + bv.key + "_storage.png"},
              {"suggested", suggested
                                ? nlohmann::json({{"step", suggested->step},
                                                  {"light_scale", suggested->scale},
@@ -348,6 +494,17 @@ nlohmann::json runErrorSweep(Bench& bench) {
         if (suggested)
             std::printf("  front suggests: %s (%.2f ms, %.1f dB)\n", pointName(*suggested).c_str(),
                         suggested->frameMs(), suggested->metrics.psnr);
+        std::printf("  storage (each mode against its own E2; GI reference %s):\n",
+                    giCached ? "from the cache"
+                             : format("computed in %.1f s", giRefMs / 1000).c_str());
+        std::printf("  %-30s %-6s %-6s %-7s %9s %9s %9s %10s %8s %8s %9s\n", "mode, storage",
+                    "step", "light", "ET", "ray ms", "light ms", "frame ms", "RMSE", "PSNR", "SSIM",
+                    "max abs");
+        for (const Point& p : storagePoints)
+            std::printf("  %-30s %-6g %-6g %-7g %9.2f %9.2f %9.2f %10.3g %8.2f %8.5f %9.3g\n",
+                        storageLabel(p).c_str(), p.step, p.scale, p.termination, p.raycastMs,
+                        p.lightMs, p.frameMs(), p.metrics.rmse, std::min(p.metrics.psnr, 999.0),
+                        p.metrics.ssim, p.metrics.maxAbs);
         std::fflush(stdout);
     }
     // Overall: the point with the least mean relative time whose worst PSNR passes.
@@ -380,8 +537,9 @@ nlohmann::json runErrorSweep(Bench& bench) {
         std::printf("\n  no grid point reaches %g dB on every volume\n", kGoodPsnr);
     }
     bench.writeCsv("error.csv",
-                   {"volume", "step", "light_scale", "early_termination", "raycast_ms", "light_ms",
-                    "frame_ms", "rmse", "psnr", "ssim", "pareto"},
+                   {"volume", "mode", "light_storage", "shape_storage", "step", "light_scale",
+                    "early_termination", "raycast_ms", "light_ms", "frame_ms", "rmse", "psnr",
+                    "ssim", "pareto"},
                    rows);
     bench.writeJson("error.json", out);
     return out;

@@ -24,7 +24,9 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads = 0);
 
-/// Renders one frame (M17-M23); threads = 0 uses all hardware threads.
+/// Renders one frame (M17-M23); threads = 0 uses all hardware threads. params.lightStorage and
+/// shapeStorage are ignored: the reference stays in double precision, the ground truth that the
+/// OpenCL renderer's half and 8-bit storage are measured against (docs/model.md).
 Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
              const RenderParams& params, int threads = 0);
 
