@@ -19,6 +19,8 @@ const char* partName(Part part) {
         return "scaling";
     case Part::Ceiling:
         return "ceiling";
+    case Part::Storage:
+        return "storage";
     case Part::Popping:
         return "popping";
     }
@@ -34,7 +36,8 @@ std::optional<Part> parsePart(const std::string& name) {
 
 const std::vector<Part>& allParts() {
     static const std::vector<Part> parts = {Part::Table1,  Part::Latency, Part::Error,
-                                            Part::Scaling, Part::Ceiling, Part::Popping};
+                                            Part::Scaling, Part::Ceiling, Part::Storage,
+                                            Part::Popping};
     return parts;
 }
 
@@ -52,6 +55,20 @@ static void warmKernels(Bench& bench) {
         renderer.render(p);
         p.keyLight.direction = {1.0, -0.5, 0.3};
         renderer.render(p);
+        for (Storage storage : {Storage::Half, Storage::Byte}) { // the storage variants, packs
+            for (auto [light, shape] : {std::pair{storage, storage},
+                                        {storage, Storage::Float},
+                                        {Storage::Float, storage}}) {
+                p.lightStorage = light;
+                p.shapeStorage = shape;
+                try {
+                    renderer.render(p);
+                } catch (const Error& e) { // the parts say so where they would use it
+                    bench.progress(std::string("  not warmed: ") + e.what());
+                }
+            }
+        }
+        p.lightStorage = p.shapeStorage = Storage::Float;
     }
 }
 
@@ -90,6 +107,9 @@ void run(const Options& options) {
             break;
         case Part::Ceiling:
             all["ceiling"] = runCeiling(bench);
+            break;
+        case Part::Storage:
+            all["storage"] = runStorage(bench);
             break;
         case Part::Popping:
             all["popping"] = runPopping(bench);
