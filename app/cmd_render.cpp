@@ -63,6 +63,7 @@ struct RenderOptions {
     int threads = 0;
     bool profile = false;
     bool noSkip = false;
+    bool noLanes = false;
     int turntable = 0;
     std::string lights;
     std::string view;
@@ -347,6 +348,7 @@ void runRender(const RenderOptions& given) {
         ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
         renderer = std::make_unique<Renderer>(ctx, volume, tf);
         renderer->setEmptySpaceSkipping(!o.noSkip);
+        renderer->setLaneSweep(!o.noLanes);
     }
     for (int i = 0; i < count; ++i) {
         const auto f0 = Clock::now();
@@ -466,6 +468,9 @@ void addRenderCommand(CLI::App& app) {
         "Render one frame per key-light direction 'X,Y,Z;X,Y,Z;...' (NAME_000.png ...)");
     cmd->add_flag("--no-skip", o->noSkip,
                   "Disable empty-space skipping (same image, slower; for comparisons)");
+    cmd->add_flag("--no-lanes", o->noLanes,
+                  "Light sweep with one cell per work-item instead of eight lanes (CPU devices; "
+                  "for comparisons)");
     o->deviceFlags.add(*cmd);
     o->cmd = cmd;
     cmd->callback([o] { runRender(*o); });

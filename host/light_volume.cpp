@@ -125,17 +125,22 @@ std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const
     return plans;
 }
 
-LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty)
-    : ctx_(ctx) {
+LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty,
+                                                 bool lanes)
+    : ctx_(ctx), lanes_(lanes) {
+    if (lanes && ctx.usesImages())
+        throw Error("the lane-packed light sweep needs buffer sampling");
     std::string options = ctx.usesImages() ? "-DKL_USE_IMAGES" : "";
     if (rdrs10)
         options += " -DKL_RDRS10";
     if (skipEmpty)
         options += " -DKL_SKIP_EMPTY";
-    entry_ = ctx.programs().kernel("light_propagation.cl", "light_entry", options);
-    transmit_ = ctx.programs().kernel("light_propagation.cl", "light_transmit", options);
-    gather_ = ctx.programs().kernel("light_propagation.cl", "light_gather", options);
-    flush_ = ctx.programs().kernel("light_propagation.cl", "light_flush", options);
+    const std::string file = lanes ? "light_sweep_lanes.cl" : "light_propagation.cl";
+    const std::string suffix = lanes ? "_lanes" : "";
+    entry_ = ctx.programs().kernel(file, "light_entry" + suffix, options);
+    transmit_ = ctx.programs().kernel(file, "light_transmit" + suffix, options);
+    gather_ = ctx.programs().kernel(file, "light_gather" + suffix, options);
+    flush_ = ctx.programs().kernel(file, "light_flush" + suffix, options);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
@@ -152,7 +157,11 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     const int slots = direct ? 2 : kRingSlots;
     p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
-    const cl::NDRange local(8, 8);
+    // The lane kernels take eight cells along u per work-item.
+    const int per = lanes_ ? 8 : 1;
+    const cl::NDRange local = lanes_ ? cl::NDRange(4, 8) : cl::NDRange(8, 8);
+    const cl::NDRange cells((mu + per - 1) / per, mv);
+    const cl::NDRange extended((mu + 2 + per - 1) / per, mv + 2);
     const int count = plan.lightDims[plan.axisK];
     auto flush = [&](int last) { // slots 0 .. last % slots hold the slices up to step `last`
         LightParams f = p;
@@ -163,7 +172,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             flush_.setArg(1, light);
             flush_.setArg(2, f);
         });
-        ctx_.enqueue("light_flush", flush_, cl::NDRange(mu, mv), local);
+        ctx_.enqueue("light_flush", flush_, cells, local);
     };
     p.slice.s[2] = plan.firstSlice;
     withClErrors("light_entry arguments", [&] {
@@ -171,7 +180,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         entry_.setArg(1, light);
         entry_.setArg(2, p);
     });
-    ctx_.enqueue("light_entry", entry_, cl::NDRange(mu, mv), local);
+    ctx_.enqueue("light_entry", entry_, cells, local);
     for (int s = 1; s < count; ++s) {
         if (!direct && s % slots == 0)
             flush(s - 1);
@@ -187,14 +196,14 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             transmit_.setArg(4, product);
             transmit_.setArg(5, p);
         });
-        ctx_.enqueue("light_transmit", transmit_, cl::NDRange(mu + 2, mv + 2), local);
+        ctx_.enqueue("light_transmit", transmit_, extended, local);
         withClErrors("light_gather arguments", [&] {
             gather_.setArg(0, product);
             gather_.setArg(1, ring);
             gather_.setArg(2, light);
             gather_.setArg(3, p);
         });
-        ctx_.enqueue("light_gather", gather_, cl::NDRange(mu, mv), local);
+        ctx_.enqueue("light_gather", gather_, cells, local);
     }
     if (!direct)
         flush(count - 1);

@@ -37,12 +37,14 @@ glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 
 class LightPropagationKernels {
 public:
-    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty);
+    /// lanes: the CPU variant (kernels/light_sweep_lanes.cl, eight cells per work-item, planar
+    /// slices); needs buffer sampling and fewer than 2^31 voxels. Same numbers within rounding.
+    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty, bool lanes);
     /// Slots of the slice ring: a sweep along x keeps this many slices before light_flush writes
     /// them into the volume as runs of consecutive x (kernels/light_propagation.cl).
     static constexpr int kRingSlots = 16;
-    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*m_u*m_v float4;
-    /// product: at least (m_u+2)*(m_v+2) float4.
+    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v + 16)
+    /// float4; product: at least (m_u+2)*(m_v+2) + 16 float4.
     /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
     /// plan.weight times this sweep's light to `light` instead of overwriting it.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
@@ -51,6 +53,7 @@ public:
 
 private:
     ClContext& ctx_;
+    bool lanes_;
     cl::Kernel entry_, transmit_, gather_, flush_;
 };
 

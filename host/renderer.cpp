@@ -176,14 +176,18 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         const std::size_t maxSlice =
             std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
                       std::size_t(m.y + 2) * (m.z + 2)});
-        ringBuffer_ = allocate(LightPropagationKernels::kRingSlots * maxSlice * sizeof(cl_float4),
-                               "the light slice ring");
-        productBuffer_ = allocate(maxSlice * sizeof(cl_float4), "the light product slice");
+        // + 16: the lane kernels' planes are padded (kernels/light_sweep_lanes.cl).
+        ringBuffer_ =
+            allocate(LightPropagationKernels::kRingSlots * (maxSlice + 16) * sizeof(cl_float4),
+                     "the light slice ring");
+        productBuffer_ = allocate((maxSlice + 16) * sizeof(cl_float4), "the light product slice");
         lightDims_ = m;
     }
-    auto& kernels = lightKernels_[{rdrs10, skipEmpty_}];
+    const bool lanes = lightLanes_ && !ctx_->usesImages() &&
+                       std::uint64_t(dims_.x) * dims_.y * dims_.z < (std::uint64_t(1) << 31);
+    auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
-        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_);
+        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes);
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace keylight {
@@ -33,6 +34,13 @@ public:
     /// transfer function in the ray cast and the light sweep; the image does not change.
     void setEmptySpaceSkipping(bool enabled) { skipEmpty_ = enabled; }
     bool emptySpaceSkipping() const { return skipEmpty_; }
+    /// The lane-packed light sweep on buffer devices (on by default; kernels/light_sweep_lanes.cl).
+    /// Off: light_propagation.cl's one cell per work-item, for comparisons.
+    void setLaneSweep(bool enabled) {
+        if (enabled != lightLanes_)
+            lightKey_.reset();
+        lightLanes_ = enabled;
+    }
     /// The current brick classification (for tests and the benchmark).
     const Occupancy& occupancy() const { return occupancy_; }
 
@@ -114,12 +122,14 @@ private:
     std::map<std::pair<cl_channel_order, cl_channel_type>, bool> imageFormatWorks_;
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
-    std::map<std::pair<bool, bool>, std::unique_ptr<LightPropagationKernels>> lightKernels_;
+    std::map<std::tuple<bool, bool, bool>, std::unique_ptr<LightPropagationKernels>>
+        lightKernels_; ///< by (rdrs10, skipEmpty, lanes)
     std::map<std::string, std::unique_ptr<RaycastKernel>> raycastKernels_; ///< by build options
     MinMaxGrid minMax_;
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
     bool skipEmpty_ = true;
+    bool lightLanes_ = true;
 };
 
 } // namespace keylight

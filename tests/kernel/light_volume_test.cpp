@@ -237,3 +237,43 @@ TEST_CASE("at a direction exactly between two axes both sweep axes nearly agree"
     CHECK(meanDiff < 0.02);
     CHECK(maxDiff < 0.15);
 }
+
+TEST_CASE("the lane-packed sweep equals the one-cell sweep", "[light][lanes]") {
+    // kernels/light_sweep_lanes.cl (eight cells per work-item, planar slices) against
+    // light_propagation.cl on the same device: the same arithmetic per cell, so equal up to
+    // rounding (fused multiply-adds may differ). Sizes that are not multiples of 8, sweeps along
+    // x (ring and flush), y and z, both directions, blending, RDRS10, hard and soft light,
+    // skipping.
+    const Volume v = test::blobVolume({21, 13, 11}, {1, 0.8, 1.3}, 6);
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
+    Renderer lanes(test::testContext(), v, tf), cells(test::testContext(), v, tf);
+    if (lanes.context().usesImages()) {
+        WARN("image sampling: the lane sweep is for buffer devices only");
+        return;
+    }
+    cells.setLaneSweep(false);
+    int compared = 0;
+    for (bool skip : {true, false}) {
+        lanes.setEmptySpaceSkipping(skip);
+        cells.setEmptySpaceSkipping(skip);
+        for (Mode mode : {Mode::GI, Mode::RDRS10})
+            for (glm::dvec3 dir : {glm::dvec3(1, 0.3, -0.2), glm::dvec3(-0.2, -1, 0.4),
+                                   glm::dvec3(0.3, 0.2, -1), glm::dvec3(-1, 0.9, 0.95)})
+                for (double softness : {1.0, 0.0}) {
+                    RenderParams p = lightParams(dir, 1.0, softness, 0.5, mode);
+                    p.light.axisBlend = dir.y == 0.9;
+                    const auto a = lanes.lightVolume(p);
+                    const auto b = cells.lightVolume(p);
+                    REQUIRE(a.size() == b.size());
+                    double worst = 0.0;
+                    for (std::size_t i = 0; i < a.size(); ++i)
+                        for (int ch = 0; ch < 3; ++ch)
+                            worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+                    INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z
+                                        << " softness " << softness << " skip " << skip);
+                    CHECK(worst <= 1e-6);
+                    ++compared;
+                }
+    }
+    CHECK(compared == 32);
+}
