@@ -349,6 +349,7 @@ void runRender(const RenderOptions& given) {
         renderer = std::make_unique<Renderer>(ctx, volume, tf);
         renderer->setEmptySpaceSkipping(!o.noSkip);
         renderer->setLaneSweep(!o.noLanes);
+        renderer->setLaneRaycast(!o.noLanes);
     }
     for (int i = 0; i < count; ++i) {
         const auto f0 = Clock::now();
@@ -469,8 +470,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_flag("--no-skip", o->noSkip,
                   "Disable empty-space skipping (same image, slower; for comparisons)");
     cmd->add_flag("--no-lanes", o->noLanes,
-                  "Light sweep with one cell per work-item instead of eight lanes (CPU devices; "
-                  "for comparisons)");
+                  "Light sweep and ray cast with one cell or ray per work-item instead of eight "
+                  "lanes (CPU devices; for comparisons)");
     o->deviceFlags.add(*cmd);
     o->cmd = cmd;
     cmd->callback([o] { runRender(*o); });

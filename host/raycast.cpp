@@ -129,10 +129,15 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
 }
 
 RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                             StorageOptions storage)
-    : ctx_(ctx), kernel_(ctx.programs().kernel(
-                     "raycast.cl", "raycast",
-                     raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage))) {}
+                             StorageOptions storage, bool lanes)
+    : ctx_(ctx), lanes_(lanes),
+      kernel_(ctx.programs().kernel(
+          lanes ? "raycast_lanes.cl" : "raycast.cl", lanes ? "raycast_lanes" : "raycast",
+          raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage))) {
+    if (lanes &&
+        (ctx.usesImages() || storage.light != Storage::Float || storage.shape != Storage::Float))
+        throw Error("the lane-packed ray cast needs buffer sampling and float storage");
+}
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
                                const cl::Memory& light, const cl::Buffer& transfer,
@@ -147,7 +152,12 @@ void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape
         kernel_.setArg(5, image);
         kernel_.setArg(6, p);
     });
-    ctx_.enqueue("raycast", kernel_, cl::NDRange(p.image.s[0], p.image.s[1]), cl::NDRange(8, 8));
+    if (lanes_) // eight pixels of a row per work-item
+        ctx_.enqueue("raycast", kernel_, cl::NDRange((p.image.s[0] + 7) / 8, p.image.s[1]),
+                     cl::NDRange(2, 4));
+    else
+        ctx_.enqueue("raycast", kernel_, cl::NDRange(p.image.s[0], p.image.s[1]),
+                     cl::NDRange(8, 8));
 }
 
 } // namespace keylight

@@ -41,8 +41,10 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
 
 class RaycastKernel {
 public:
+    /// lanes: kernels/raycast_lanes.cl (eight rays per work-item; buffer sampling, float storage,
+    /// fewer than 2^31 voxels and light values) instead of raycast.cl.
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                  StorageOptions storage = {});
+                  StorageOptions storage = {}, bool lanes = false);
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,
@@ -50,6 +52,7 @@ public:
 
 private:
     ClContext& ctx_;
+    bool lanes_;
     cl::Kernel kernel_;
 };
 

@@ -41,6 +41,9 @@ public:
             lightKey_.reset();
         lightLanes_ = enabled;
     }
+    /// The lane-packed ray cast on buffer devices with float storage (on by default;
+    /// kernels/raycast_lanes.cl). Off: raycast.cl's one ray per work-item.
+    void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
     /// The current brick classification (for tests and the benchmark).
     const Occupancy& occupancy() const { return occupancy_; }
 
@@ -129,7 +132,7 @@ private:
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
     bool skipEmpty_ = true;
-    bool lightLanes_ = true;
+    bool lightLanes_ = true, rayLanes_ = true;
 };
 
 } // namespace keylight

@@ -3,8 +3,10 @@
 #include "tests/support/cl_fixture.h"
 #include "tests/support/volumes.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 
 using namespace keylight;
 using test::constantTf;
@@ -106,4 +108,53 @@ TEST_CASE("early ray termination stops where the transmittance falls below the t
         REQUIRE(early.pixel(15, 15)[ch] == Approx(want[ch]).epsilon(1e-5));
     // The background shows through more where the ray stopped early.
     CHECK(std::abs(early.pixel(15, 15)[2] - full.pixel(15, 15)[2]) > 1e-3);
+}
+
+TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lanes]") {
+    // kernels/raycast_lanes.cl (eight rays per work-item) against raycast.cl on the same device
+    // and the same light and g volumes: the same samples and the same arithmetic per sample, so
+    // equal up to rounding (normalize and length against sqrt, fused multiply-adds). Widths that
+    // are not multiples of 8, every mode, both cameras, skipping on and off, early termination.
+    const Volume v = test::blobVolume({24, 20, 17}, {1, 0.9, 1.2}, 4);
+    const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6);
+    Renderer renderer(test::testContext(), v, tf);
+    if (renderer.context().usesImages()) {
+        WARN("image sampling: the lane ray cast is for buffer devices only");
+        return;
+    }
+    double worst = 0.0;
+    int frames = 0;
+    for (bool skip : {true, false}) {
+        renderer.setEmptySpaceSkipping(skip);
+        for (Mode mode : allModes())
+            for (bool ortho : {false, true})
+                for (double et : {0.0, 1e-3}) {
+                    RenderParams p;
+                    p.mode = mode;
+                    p.width = 37;
+                    p.height = 11;
+                    p.camera.orthographic = ortho;
+                    p.camera.azimuthDeg = ortho ? 140 : 25;
+                    p.earlyTermination = et;
+                    p.keyLight.direction = {0.3, -0.8, -0.4};
+                    renderer.setLaneRaycast(true);
+                    const Image a = renderer.render(p);
+                    renderer.setLaneRaycast(false);
+                    const Image b = renderer.render(p);
+                    double m = 0.0;
+                    for (std::size_t i = 0; i < a.rgb.size(); ++i)
+                        m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
+                    INFO(modeName(mode) << (ortho ? " ortho" : " perspective") << " skip " << skip
+                                        << " early termination " << et);
+                    // Rounding alone, except where a ray's transmittance crosses the early
+                    // termination threshold in one variant and not the other (at most T < et).
+                    CHECK(m <= (et > 0 ? 1e-4 + et : 1e-4));
+                    worst = std::max(worst, et > 0 ? 0.0 : m);
+                    ++frames;
+                }
+    }
+    renderer.setLaneRaycast(true);
+    std::printf("lane vs one-ray ray cast: max abs %.3g over %d frames without early termination\n",
+                worst, frames / 2);
+    CHECK(frames == 48);
 }

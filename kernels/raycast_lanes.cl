@@ -1,0 +1,278 @@
+// raycast.cl for CPU devices: eight rays (pixels px0 .. px0 + 7 of one row) per work-item in the
+// lanes of float8. Same rays, same sample positions, same arithmetic per sample as raycast.cl
+// (docs/model.md "Camera" and "Ray march"); PoCL cannot vectorize raycast.cl across work-items,
+// so the lanes are written out by hand. Each lane keeps its own sample index: a lane in an empty
+// brick leaps while the others shade, a finished lane (past its box, or opaque) idles until all
+// eight are done. Loads are gathered lane by lane.
+// Buffers with float storage only (the host falls back to raycast.cl otherwise), volumes of fewer
+// than 2^31 voxels. Options: KL_CUE_GI, KL_CUE_L, KL_CUE_O, KL_ORTHO, KL_SKIP_EMPTY as raycast.cl.
+#include "shared_types.clh"
+
+typedef float8 lanef;
+typedef int8 lanei;
+
+inline float kl_lane(lanef v, int j) {
+    switch (j) {
+    case 0:
+        return v.s0;
+    case 1:
+        return v.s1;
+    case 2:
+        return v.s2;
+    case 3:
+        return v.s3;
+    case 4:
+        return v.s4;
+    case 5:
+        return v.s5;
+    case 6:
+        return v.s6;
+    default:
+        return v.s7;
+    }
+}
+
+inline lanef kl_gather(__global const float* a, lanei i) {
+    return (lanef)(a[i.s0], a[i.s1], a[i.s2], a[i.s3], a[i.s4], a[i.s5], a[i.s6], a[i.s7]);
+}
+
+// Corners and weights of the trilinear rule of sampling.clh (cell-centred, clamp to edge) at
+// eight points: the four x-rows (r00: y0 z0, r10: y1 z0, r01: y0 z1, r11: y1 z1) in cells.
+typedef struct {
+    lanei r00, r10, r01, r11, x0, x1;
+    lanef wx, wy, wz;
+} kl_corners8;
+
+inline kl_corners8 kl_corners_lanes(int3 n, lanef ux, lanef uy, lanef uz) {
+    kl_corners8 k;
+    const lanef x = clamp(ux - 0.5f, 0.0f, (float)(n.x - 1));
+    const lanef y = clamp(uy - 0.5f, 0.0f, (float)(n.y - 1));
+    const lanef z = clamp(uz - 0.5f, 0.0f, (float)(n.z - 1));
+    k.x0 = min(convert_int8(floor(x)), max(n.x - 2, 0));
+    const lanei y0 = min(convert_int8(floor(y)), max(n.y - 2, 0));
+    const lanei z0 = min(convert_int8(floor(z)), max(n.z - 2, 0));
+    k.x1 = min(k.x0 + 1, n.x - 1);
+    const lanei y1 = min(y0 + 1, n.y - 1), z1 = min(z0 + 1, n.z - 1);
+    k.wx = x - convert_float8(k.x0);
+    k.wy = y - convert_float8(y0);
+    k.wz = z - convert_float8(z0);
+    const int sy = n.x, sz = n.x * n.y;
+    k.r00 = z0 * sz + y0 * sy;
+    k.r10 = z0 * sz + y1 * sy;
+    k.r01 = z1 * sz + y0 * sy;
+    k.r11 = z1 * sz + y1 * sy;
+    return k;
+}
+
+// Channel c of a grid of `channels` floats per cell at the corners k.
+inline lanef kl_blend(__global const float* grid, const kl_corners8* k, int channels, int c) {
+    const lanei a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;
+    const lanef c00 = mix(kl_gather(grid, k->r00 * channels + a0),
+                          kl_gather(grid, k->r00 * channels + a1), k->wx);
+    const lanef c10 = mix(kl_gather(grid, k->r10 * channels + a0),
+                          kl_gather(grid, k->r10 * channels + a1), k->wx);
+    const lanef c01 = mix(kl_gather(grid, k->r01 * channels + a0),
+                          kl_gather(grid, k->r01 * channels + a1), k->wx);
+    const lanef c11 = mix(kl_gather(grid, k->r11 * channels + a0),
+                          kl_gather(grid, k->r11 * channels + a1), k->wx);
+    return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);
+}
+
+inline lanef kl_trilinear(__global const float* grid, int3 n, lanef ux, lanef uy, lanef uz) {
+    const kl_corners8 k = kl_corners_lanes(n, ux, uy, uz);
+    return kl_blend(grid, &k, 1, 0);
+}
+
+inline lanef kl_len(lanef x, lanef y, lanef z) {
+    return sqrt(x * x + y * y + z * z);
+}
+
+__kernel void raycast_lanes(__global const float* volume, __global const float* shape,
+                            __global const float* light, __global const float* transfer,
+                            __global const uchar* occupancy, __global float4* image,
+                            RaycastParams p) {
+    const int px0 = get_global_id(0) * 8, py = get_global_id(1);
+    if (px0 >= p.image.x || py >= p.image.y)
+        return;
+    const lanei lane = (lanei)(0, 1, 2, 3, 4, 5, 6, 7);
+    const lanei valid = px0 + lane < p.image.x;
+    const lanef sx =
+        (2.0f * (convert_float8(px0 + lane) + 0.5f) / (float)p.image.x - 1.0f) * p.screen.x;
+    const float sy = (1.0f - 2.0f * ((float)py + 0.5f) / (float)p.image.y) * p.screen.y;
+#ifdef KL_ORTHO
+    const lanef ox = p.eye.x + p.screen.z * (sx * p.right.x + sy * p.up.x);
+    const lanef oy = p.eye.y + p.screen.z * (sx * p.right.y + sy * p.up.y);
+    const lanef oz = p.eye.z + p.screen.z * (sx * p.right.z + sy * p.up.z);
+    const lanef dx = (lanef)(p.forward.x), dy = (lanef)(p.forward.y), dz = (lanef)(p.forward.z);
+#else
+    const lanef ox = (lanef)(p.eye.x), oy = (lanef)(p.eye.y), oz = (lanef)(p.eye.z);
+    const lanef rx = p.forward.x + sx * p.right.x + sy * p.up.x;
+    const lanef ry = p.forward.y + sx * p.right.y + sy * p.up.y;
+    const lanef rz = p.forward.z + sx * p.right.z + sy * p.up.z;
+    const lanef rl = kl_len(rx, ry, rz);
+    const lanef dx = rx / rl, dy = ry / rl, dz = rz / rl;
+#endif
+    // Slab intersection with [-h, h].
+    const lanef ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
+    const float3 h = p.halfExtent.xyz;
+    const lanef tax = (-h.x - ox) * ix, tbx = (h.x - ox) * ix;
+    const lanef tay = (-h.y - oy) * iy, tby = (h.y - oy) * iy;
+    const lanef taz = (-h.z - oz) * iz, tbz = (h.z - oz) * iz;
+    const lanef t0 =
+        fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), (lanef)(0.0f));
+    const lanef t1 = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
+
+    lanef accR = 0.0f, accG = 0.0f, accB = 0.0f, trans = 1.0f;
+    const int3 n = p.dims.xyz;
+#ifdef KL_CUE_GI
+    const float g = p.shading.y;
+    const lanef cosTheta = -(p.keyDir.x * dx + p.keyDir.y * dy + p.keyDir.z * dz);
+    const lanef base = 1.0f + g * g - 2.0f * g * cosTheta;
+    const lanef phase = (1.0f - g * g) / (base * sqrt(base));
+#endif
+    const float step = p.march.x;
+    lanei i = 0;
+    lanef tEnd = t1;
+#ifdef KL_SKIP_EMPTY
+    {
+        const lanef vax = (p.visibleLo.x - ox) * ix, vbx = (p.visibleHi.x - ox) * ix;
+        const lanef vay = (p.visibleLo.y - oy) * iy, vby = (p.visibleHi.y - oy) * iy;
+        const lanef vaz = (p.visibleLo.z - oz) * iz, vbz = (p.visibleHi.z - oz) * iz;
+        const lanef vt0 = fmax(fmax(fmin(vax, vbx), fmin(vay, vby)), fmin(vaz, vbz));
+        tEnd = fmin(t1, fmin(fmin(fmax(vax, vbx), fmax(vay, vby)), fmax(vaz, vbz)));
+        if (p.visibleLo.w == 0.0f)
+            tEnd = t0;
+        i = max((lanei)(0), convert_int8_sat(ceil((vt0 - t0) / step - 0.5f)));
+    }
+    const float3 brick = (float)p.bricks.w * p.spacing.xyz;
+#endif
+    lanei active = valid;
+    for (;;) {
+        const lanef t = t0 + (convert_float8(i) + 0.5f) * step;
+        active = active & (t < tEnd);
+        if (!any(active))
+            break;
+        const lanef posx = ox + t * dx, posy = oy + t * dy, posz = oz + t * dz;
+        const lanef ux = (posx + h.x) * p.invSpacing.x;
+        const lanef uy = (posy + h.y) * p.invSpacing.y;
+        const lanef uz = (posz + h.z) * p.invSpacing.z;
+        lanei work = active;
+#ifdef KL_SKIP_EMPTY
+        {
+            const float inv = 1.0f / (float)p.bricks.w;
+            const lanei bx = clamp(convert_int8(ux * inv), 0, p.bricks.x - 1);
+            const lanei by = clamp(convert_int8(uy * inv), 0, p.bricks.y - 1);
+            const lanei bz = clamp(convert_int8(uz * inv), 0, p.bricks.z - 1);
+            const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
+            const lanei occupied = (lanei)(occupancy[bi.s0], occupancy[bi.s1], occupancy[bi.s2],
+                                           occupancy[bi.s3], occupancy[bi.s4], occupancy[bi.s5],
+                                           occupancy[bi.s6], occupancy[bi.s7]) != 0;
+            const lanei leap = active & !occupied;
+            if (any(leap)) {
+                // Leap to the first sample past this brick (raycast.cl's rule, per lane).
+                const lanef lox = convert_float8(bx) * brick.x - h.x;
+                const lanef loy = convert_float8(by) * brick.y - h.y;
+                const lanef loz = convert_float8(bz) * brick.z - h.z;
+                const lanef ex = fmax((lox - ox) * ix, (lox + brick.x - ox) * ix);
+                const lanef ey = fmax((loy - oy) * iy, (loy + brick.y - oy) * iy);
+                const lanef ez = fmax((loz - oz) * iz, (loz + brick.z - oz) * iz);
+                const lanef tExit = fmin(fmin(ex, ey), ez);
+                const lanei to = convert_int8_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
+                i = select(i, max(i, to), leap);
+            }
+            work = active & occupied;
+        }
+#endif
+        if (any(work)) {
+            const kl_corners8 at = kl_corners_lanes(n, ux, uy, uz); // the data's and g's
+            const lanef f = kl_blend(volume, &at, 1, 0);
+            const int size = p.dims.w;
+            const lanef x = clamp(f, 0.0f, 1.0f) * (float)(size - 1);
+            const lanei i0 = min(convert_int8(x), size - 2);
+            const lanef w = x - convert_float8(i0);
+            const lanei k = i0 * 4;
+            const lanef alphaTf = mix(kl_gather(transfer, k + 3), kl_gather(transfer, k + 7), w);
+            const lanei shade = work & (alphaTf > 0.0f); // transparent: adds nothing
+            if (any(shade)) {
+                const lanef logT =
+                    p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
+                const lanef alpha = -expm1(logT);
+                lanef cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
+                lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
+                lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+#ifdef KL_CUE_GI
+                {
+                    const int3 m = p.lightDims.xyz;
+                    const lanef lx = ux * p.lightCellScale.x, ly = uy * p.lightCellScale.y,
+                                lz = uz * p.lightCellScale.z;
+                    const kl_corners8 lk = kl_corners_lanes(m, lx, ly, lz);
+                    cr *= phase * kl_blend(light, &lk, 4, 0);
+                    cg *= phase * kl_blend(light, &lk, 4, 1);
+                    cb *= phase * kl_blend(light, &lk, 4, 2);
+                }
+#endif
+#ifdef KL_CUE_L
+                {
+                    // M17: central differences of the trilinear sample, times 1 / (2 s).
+                    const lanef gx = (kl_trilinear(volume, n, ux + 1.0f, uy, uz) -
+                                      kl_trilinear(volume, n, ux - 1.0f, uy, uz)) *
+                                     (0.5f * p.invSpacing.x);
+                    const lanef gy = (kl_trilinear(volume, n, ux, uy + 1.0f, uz) -
+                                      kl_trilinear(volume, n, ux, uy - 1.0f, uz)) *
+                                     (0.5f * p.invSpacing.y);
+                    const lanef gz = (kl_trilinear(volume, n, ux, uy, uz + 1.0f) -
+                                      kl_trilinear(volume, n, ux, uy, uz - 1.0f)) *
+                                     (0.5f * p.invSpacing.z);
+                    const lanef len = kl_len(gx, gy, gz);
+                    const lanei defined = len >= p.march.w;
+                    const lanef safe = select((lanef)(1.0f), len, defined);
+                    const lanef nx = -gx / safe, ny = -gy / safe, nz = -gz / safe;
+                    lanef lx = p.fillPos.x - posx, ly = p.fillPos.y - posy, lz = p.fillPos.z - posz;
+                    const lanef ll = kl_len(lx, ly, lz);
+                    lx /= ll;
+                    ly /= ll;
+                    lz /= ll;
+                    lanef hx = lx - dx, hy = ly - dy, hz = lz - dz;
+                    const lanef hl = kl_len(hx, hy, hz);
+                    hx /= hl;
+                    hy /= hl;
+                    hz /= hl;
+                    const lanef nh = nx * hx + ny * hy + nz * hz;
+                    const float shininess = p.fill.w;
+                    // raycast.cl's rule: nh^n as exp2(n log2 nh) for nh > 0, else 0 (1 if n = 0).
+                    const lanef specular =
+                        select((lanef)(shininess > 0.0f ? 0.0f : 1.0f),
+                               exp2(shininess * log2(fmax(nh, FLT_MIN))), nh > 0.0f);
+                    const lanef lit = p.fill.x + p.fill.y * fabs(nx * lx + ny * ly + nz * lz) +
+                                      p.fill.z * specular;
+                    const lanef fill = select((lanef)(p.fill.x + p.fill.y), lit, defined);
+                    cr *= fill;
+                    cg *= fill;
+                    cb *= fill;
+                }
+#endif
+#ifdef KL_CUE_O
+                {
+                    const lanef s = clamp(kl_blend(shape, &at, 1, 0) + p.shading.x, 0.0f, 1.0f);
+                    cr *= s;
+                    cg *= s;
+                    cb *= s;
+                }
+#endif
+                const lanef weight = select((lanef)(0.0f), trans * alpha, shade);
+                accR += weight * cr;
+                accG += weight * cg;
+                accB += weight * cb;
+                trans = select(trans, trans * (1.0f - alpha), shade);
+                active = active & !(shade & (trans < p.march.z)); // early termination
+            }
+        }
+        i = select(i, i + 1, active);
+    }
+    for (int j = 0; j < 8 && px0 + j < p.image.x; ++j) {
+        const float T = kl_lane(trans, j);
+        image[(size_t)py * (size_t)p.image.x + (size_t)(px0 + j)] =
+            (float4)(kl_lane(accR, j) + T * p.background.x, kl_lane(accG, j) + T * p.background.y,
+                     kl_lane(accB, j) + T * p.background.z, 1.0f);
+    }
+}
