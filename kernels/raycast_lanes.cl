@@ -83,6 +83,41 @@ inline lanef kl_trilinear(__global const float* grid, int3 n, lanef ux, lanef uy
     return kl_blend(grid, &k, 1, 0);
 }
 
+#ifdef KL_CUE_L
+// The gradient's differences f(u + e_i) - f(u - e_i) (raycast.cl's kl_gradient). Where every
+// shading lane is at least a voxel inside the border, the six samples are the centre sample's
+// corner block `at` shifted by one voxel, with its weights: 32 distinct voxels per lane, the
+// arithmetic of the generic rule in the same order. Elsewhere the generic rule.
+inline void kl_gradient_lanes(__global const float* v, int3 n, const kl_corners8* at, lanef ux,
+                              lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+    const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
+    const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
+                           y < (float)(n.y - 2) && z < (float)(n.z - 2);
+    if (all(interior || !shade)) {
+        const int sy = n.x, sz = n.x * n.y;
+        // Lanes that do not shade read around a safe interior voxel; their result is unused.
+        const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
+        const lanef wx = at->wx, wy = at->wy, wz = at->wz;
+#define V(dx, dy, dz) kl_gather(v, base + ((dx) + (dy)*sy + (dz)*sz))
+#define TRI(ax, ay, az)                                                                            \
+    mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
+            mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), wx), wy),                                \
+        mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), wx),                                     \
+            mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), wx), wy),                        \
+        wz)
+        *gx = TRI(1, 0, 0) - TRI(-1, 0, 0);
+        *gy = TRI(0, 1, 0) - TRI(0, -1, 0);
+        *gz = TRI(0, 0, 1) - TRI(0, 0, -1);
+#undef TRI
+#undef V
+        return;
+    }
+    *gx = kl_trilinear(v, n, ux + 1.0f, uy, uz) - kl_trilinear(v, n, ux - 1.0f, uy, uz);
+    *gy = kl_trilinear(v, n, ux, uy + 1.0f, uz) - kl_trilinear(v, n, ux, uy - 1.0f, uz);
+    *gz = kl_trilinear(v, n, ux, uy, uz + 1.0f) - kl_trilinear(v, n, ux, uy, uz - 1.0f);
+}
+#endif
+
 inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
@@ -214,15 +249,11 @@ __kernel void raycast_lanes(__global const float* volume, __global const float* 
 #ifdef KL_CUE_L
                 {
                     // M17: central differences of the trilinear sample, times 1 / (2 s).
-                    const lanef gx = (kl_trilinear(volume, n, ux + 1.0f, uy, uz) -
-                                      kl_trilinear(volume, n, ux - 1.0f, uy, uz)) *
-                                     (0.5f * p.invSpacing.x);
-                    const lanef gy = (kl_trilinear(volume, n, ux, uy + 1.0f, uz) -
-                                      kl_trilinear(volume, n, ux, uy - 1.0f, uz)) *
-                                     (0.5f * p.invSpacing.y);
-                    const lanef gz = (kl_trilinear(volume, n, ux, uy, uz + 1.0f) -
-                                      kl_trilinear(volume, n, ux, uy, uz - 1.0f)) *
-                                     (0.5f * p.invSpacing.z);
+                    lanef gx, gy, gz;
+                    kl_gradient_lanes(volume, n, &at, ux, uy, uz, shade, &gx, &gy, &gz);
+                    gx *= 0.5f * p.invSpacing.x;
+                    gy *= 0.5f * p.invSpacing.y;
+                    gz *= 0.5f * p.invSpacing.z;
                     const lanef len = kl_len(gx, gy, gz);
                     const lanei defined = len >= p.march.w;
                     const lanef safe = select((lanef)(1.0f), len, defined);
