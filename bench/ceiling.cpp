@@ -18,8 +18,11 @@ cl_float4 f4(glm::dvec3 v, double w = 0.0) {
 // Host wrapper of ceiling_march; the argument order lives here only.
 class CeilingMarchKernel {
 public:
-    explicit CeilingMarchKernel(ClContext& ctx)
-        : ctx_(ctx), kernel_(ctx.programs().kernel("ceiling_march.cl", "ceiling_march", "")) {}
+    /// lanes: ceiling_march_lanes, eight rays per work-item (as raycast_lanes.cl).
+    CeilingMarchKernel(ClContext& ctx, bool lanes)
+        : ctx_(ctx), lanes_(lanes),
+          kernel_(ctx.programs().kernel("ceiling_march.cl",
+                                        lanes ? "ceiling_march_lanes" : "ceiling_march", "")) {}
 
     void operator()(const cl::Buffer& volume, const cl::Buffer& image, const cl::Buffer& counts,
                     glm::ivec3 dims, glm::dvec3 spacing, const RenderParams& rp) {
@@ -43,11 +46,17 @@ public:
             kernel_.setArg(11, cl_int4{{dims.x, dims.y, dims.z, 0}});
             kernel_.setArg(12, cl_int4{{rp.width, rp.height, 0, 0}});
         });
-        ctx_.enqueue("ceiling_march", kernel_, cl::NDRange(rp.width, rp.height), cl::NDRange(8, 8));
+        if (lanes_)
+            ctx_.enqueue("ceiling_march", kernel_, cl::NDRange((rp.width + 7) / 8, rp.height),
+                         cl::NDRange(2, 4));
+        else
+            ctx_.enqueue("ceiling_march", kernel_, cl::NDRange(rp.width, rp.height),
+                         cl::NDRange(8, 8));
     }
 
 private:
     ClContext& ctx_;
+    bool lanes_;
     cl::Kernel kernel_;
 };
 
@@ -81,11 +90,13 @@ double geometricSamples(glm::ivec3 dims, glm::dvec3 spacing, const RenderParams&
 nlohmann::json runCeiling(Bench& bench) {
     const int size = bench.smoke() ? 48 : bench.quick() ? 256 : 512;
     ClContext& ctx = bench.ctx();
-    CeilingMarchKernel ceiling(ctx);
+    // Both marches; the faster is the ceiling (on CPU devices the lanes, as for the ray cast).
+    CeilingMarchKernel scalarMarch(ctx, false), laneMarch(ctx, !ctx.usesImages());
     nlohmann::json out = nlohmann::json::array();
     std::vector<std::vector<std::string>> rows;
     std::printf("\n== Machine ceiling: ceiling_march (trilinear fetch + bare composite per "
-                "sample, same rays and sample positions), %dx%d, no early termination\n",
+                "sample, same rays and sample positions; the faster of one ray and eight lanes "
+                "per work-item), %dx%d, no early termination\n",
                 size, size);
     std::printf("   rates in million samples (cells, voxels) per second and as a share of the "
                 "ceiling's; ray casts here run with early termination 0 so their sample count "
@@ -106,24 +117,34 @@ nlohmann::json runCeiling(Bench& bench) {
             ctx.queue().enqueueWriteBuffer(volume, CL_TRUE, 0, bv.volume.f.size() * sizeof(float),
                                            bv.volume.f.data());
         });
-        std::vector<double> ceilMs;
         std::vector<cl_uint> count(pixels);
-        for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
-            bench.progress(format("%s: ceiling_march %d/%d", bv.key.c_str(), i + 1,
-                                  bench.warmups() + bench.reps()));
-            ctx.resetStats();
-            ceiling(volume, image, counts, dims, bv.volume.spacing, p);
-            ctx.finish();
-            if (i >= bench.warmups())
-                ceilMs.push_back(ctx.kernelStats().at("ceiling_march").totalMs);
-        }
-        withClErrors("reading the sample counts", [&] {
-            ctx.queue().enqueueReadBuffer(counts, CL_TRUE, 0, pixels * sizeof(cl_uint),
-                                          count.data());
-        });
-        double kernelSamples = 0;
-        for (cl_uint c : count)
-            kernelSamples += c;
+        auto march = [&](CeilingMarchKernel& kernel, const char* name, double& kernelSamples) {
+            std::vector<double> ms;
+            for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                bench.progress(format("%s: %s %d/%d", bv.key.c_str(), name, i + 1,
+                                      bench.warmups() + bench.reps()));
+                ctx.resetStats();
+                kernel(volume, image, counts, dims, bv.volume.spacing, p);
+                ctx.finish();
+                if (i >= bench.warmups())
+                    ms.push_back(ctx.kernelStats().at("ceiling_march").totalMs);
+            }
+            withClErrors("reading the sample counts", [&] {
+                ctx.queue().enqueueReadBuffer(counts, CL_TRUE, 0, pixels * sizeof(cl_uint),
+                                              count.data());
+            });
+            kernelSamples = 0;
+            for (cl_uint c : count)
+                kernelSamples += c;
+            return median(ms);
+        };
+        double kernelSamples = 0, laneSamples = 0;
+        const double scalarMs = march(scalarMarch, "ceiling_march", kernelSamples);
+        const double laneMs = march(laneMarch, "ceiling_march_lanes", laneSamples);
+        const double ceilingMs = std::min(scalarMs, laneMs);
+        if (std::abs(laneSamples - kernelSamples) > 1e-5 * kernelSamples)
+            std::printf("   %s: ceiling_march_lanes counted %.0f samples, ceiling_march %.0f\n",
+                        bv.key.c_str(), laneSamples, kernelSamples);
 
         Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
         const FrameTime first = timeFrame(renderer, benchParams(Mode::GI_L_O, size));
@@ -151,7 +172,7 @@ nlohmann::json runCeiling(Bench& bench) {
         const glm::ivec3 m = lightGridDims(dims, p.light.scale);
         const double cells = double(m.x) * m.y * m.z, voxels = double(bv.volume.voxelCount());
 
-        const double ceilRate = samples / median(ceilMs) * 1e-3; // million per second
+        const double ceilRate = samples / ceilingMs * 1e-3; // million per second
         auto rate = [](double n, double ms) { return n / ms * 1e-3; };
         const double rGi = rate(samples, rayGi), rFull = rate(samples, rayFull),
                      rLight = rate(cells, median(lightMs)), rShape = rate(voxels, shapeMs);
@@ -159,7 +180,10 @@ nlohmann::json runCeiling(Bench& bench) {
                        {"image", format("%dx%d", size, size)},
                        {"samples_host", samples},
                        {"samples_kernel", kernelSamples},
-                       {"ceiling_ms", median(ceilMs)},
+                       {"ceiling_ms", ceilingMs},
+                       {"ceiling_scalar_ms", scalarMs},
+                       {"ceiling_lanes_ms", laneMs},
+                       {"samples_kernel_lanes", laneSamples},
                        {"ceiling_msamples_per_s", ceilRate},
                        {"raycast_gi_ms", rayGi},
                        {"raycast_gi_l_o_ms", rayFull},
@@ -176,7 +200,7 @@ nlohmann::json runCeiling(Bench& bench) {
                        {"fraction_light", rLight / ceilRate},
                        {"fraction_shape", rShape / ceilRate}});
         rows.push_back({bv.key, format("%dx%d", size, size), format("%.0f", samples),
-                        format("%.0f", kernelSamples), format("%.4g", median(ceilMs)),
+                        format("%.0f", kernelSamples), format("%.4g", ceilingMs),
                         format("%.4g", ceilRate), format("%.4g", rGi), format("%.4g", rFull),
                         format("%.4g", rLight), format("%.4g", rShape),
                         format("%.4g", rGi / ceilRate), format("%.4g", rFull / ceilRate),

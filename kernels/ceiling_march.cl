@@ -1,7 +1,8 @@
 // The machine's ray-marching ceiling (keylight bench, part "ceiling"): the ray cast's rays, box
 // and sample positions (docs/model.md "Camera", "Ray march"), with only a trilinear sample of a
 // float buffer and a bare front-to-back composite per step: no transfer function, no shading,
-// no early termination. Its samples per second bound what raycast.cl can reach on a device.
+// no early termination. Its samples per second bound what raycast.cl can reach on a device
+// (ceiling_march_lanes below: the same for raycast_lanes.cl).
 //   volume: data f (n = dims.xyz, x fastest); image: width * height float4 (rgb = composite,
 //   w = transmittance), row 0 at the top; counts: samples marched per pixel.
 //   eye, forward, right, up: camera (world); screen: x tan(fov/2) * W/H, y tan(fov/2);
@@ -58,4 +59,101 @@ __kernel void ceiling_march(__global const float* volume, __global float4* image
     const size_t i = (size_t)py * (size_t)size.x + (size_t)px;
     image[i] = (float4)(acc, acc, acc, transmittance);
     counts[i] = samples;
+}
+
+// The same march with eight rays (pixels px0 .. px0 + 7 of a row) per work-item in float8
+// lanes, as raycast_lanes.cl packs the ray cast on CPU devices; the bench takes the faster of
+// the two as the ceiling. Loads are gathered lane by lane.
+inline float8 cm_gather(__global const float* a, int8 i) {
+    return (float8)(a[i.s0], a[i.s1], a[i.s2], a[i.s3], a[i.s4], a[i.s5], a[i.s6], a[i.s7]);
+}
+
+__kernel void ceiling_march_lanes(__global const float* volume, __global float4* image,
+                                  __global uint* counts, float4 eye, float4 forward, float4 right,
+                                  float4 up, float4 screen, float4 halfExtent, float4 invSpacing,
+                                  float4 march, int4 dims, int4 size) {
+    const int px0 = get_global_id(0) * 8, py = get_global_id(1);
+    if (px0 >= size.x || py >= size.y)
+        return;
+    const int8 lane = (int8)(0, 1, 2, 3, 4, 5, 6, 7);
+    const float8 sx =
+        (2.0f * (convert_float8(px0 + lane) + 0.5f) / (float)size.x - 1.0f) * screen.x;
+    const float sy = (1.0f - 2.0f * ((float)py + 0.5f) / (float)size.y) * screen.y;
+    const float8 rx = forward.x + sx * right.x + sy * up.x;
+    const float8 ry = forward.y + sx * right.y + sy * up.y;
+    const float8 rz = forward.z + sx * right.z + sy * up.z;
+    const float8 rl = sqrt(rx * rx + ry * ry + rz * rz);
+    const float8 dx = rx / rl, dy = ry / rl, dz = rz / rl;
+    const float8 ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
+    const float3 h = halfExtent.xyz;
+    const float8 tax = (-h.x - eye.x) * ix, tbx = (h.x - eye.x) * ix;
+    const float8 tay = (-h.y - eye.y) * iy, tby = (h.y - eye.y) * iy;
+    const float8 taz = (-h.z - eye.z) * iz, tbz = (h.z - eye.z) * iz;
+    const float8 t0 =
+        fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), (float8)(0.0f));
+    const float8 t1 = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
+    const int3 n = dims.xyz;
+    const int sY = n.x, sZ = n.x * n.y;
+    float8 acc = 0.0f, transmittance = 1.0f;
+    int8 samples = 0;
+    int8 active = px0 + lane < size.x;
+    for (float k = 0.5f;; k += 1.0f) {
+        const float8 t = t0 + k * march.x;
+        active = active & (t < t1);
+        if (!any(active))
+            break;
+        const float8 x =
+            clamp((eye.x + t * dx + h.x) * invSpacing.x - 0.5f, 0.0f, (float)(n.x - 1));
+        const float8 y =
+            clamp((eye.y + t * dy + h.y) * invSpacing.y - 0.5f, 0.0f, (float)(n.y - 1));
+        const float8 z =
+            clamp((eye.z + t * dz + h.z) * invSpacing.z - 0.5f, 0.0f, (float)(n.z - 1));
+        const int8 x0 = min(convert_int8(floor(x)), max(n.x - 2, 0));
+        const int8 y0 = min(convert_int8(floor(y)), max(n.y - 2, 0));
+        const int8 z0 = min(convert_int8(floor(z)), max(n.z - 2, 0));
+        const int8 x1 = min(x0 + 1, n.x - 1), y1 = min(y0 + 1, n.y - 1), z1 = min(z0 + 1, n.z - 1);
+        const float8 wx = x - convert_float8(x0), wy = y - convert_float8(y0),
+                     wz = z - convert_float8(z0);
+        const int8 r00 = z0 * sZ + y0 * sY, r10 = z0 * sZ + y1 * sY;
+        const int8 r01 = z1 * sZ + y0 * sY, r11 = z1 * sZ + y1 * sY;
+        const float8 c00 = mix(cm_gather(volume, r00 + x0), cm_gather(volume, r00 + x1), wx);
+        const float8 c10 = mix(cm_gather(volume, r10 + x0), cm_gather(volume, r10 + x1), wx);
+        const float8 c01 = mix(cm_gather(volume, r01 + x0), cm_gather(volume, r01 + x1), wx);
+        const float8 c11 = mix(cm_gather(volume, r11 + x0), cm_gather(volume, r11 + x1), wx);
+        const float8 f = mix(mix(c00, c10, wy), mix(c01, c11, wy), wz);
+        const float8 alpha = select((float8)(0.0f), clamp(f * march.y, 0.0f, 1.0f), active);
+        acc += transmittance * alpha * f;
+        transmittance *= 1.0f - alpha;
+        samples -= active; // active lanes are -1
+    }
+    for (int j = 0; j < 8 && px0 + j < size.x; ++j) {
+        const size_t i = (size_t)py * (size_t)size.x + (size_t)(px0 + j);
+        const float8 a = acc, tr = transmittance;
+        const float av = j == 0   ? a.s0
+                         : j == 1 ? a.s1
+                         : j == 2 ? a.s2
+                         : j == 3 ? a.s3
+                         : j == 4 ? a.s4
+                         : j == 5 ? a.s5
+                         : j == 6 ? a.s6
+                                  : a.s7;
+        const float tv = j == 0   ? tr.s0
+                         : j == 1 ? tr.s1
+                         : j == 2 ? tr.s2
+                         : j == 3 ? tr.s3
+                         : j == 4 ? tr.s4
+                         : j == 5 ? tr.s5
+                         : j == 6 ? tr.s6
+                                  : tr.s7;
+        const int sv = j == 0   ? samples.s0
+                       : j == 1 ? samples.s1
+                       : j == 2 ? samples.s2
+                       : j == 3 ? samples.s3
+                       : j == 4 ? samples.s4
+                       : j == 5 ? samples.s5
+                       : j == 6 ? samples.s6
+                                : samples.s7;
+        image[i] = (float4)(av, av, av, tv);
+        counts[i] = (uint)sv;
+    }
 }
