@@ -84,20 +84,20 @@ inline lanef kl_trilinear(__global const float* grid, int3 n, lanef ux, lanef uy
 }
 
 #ifdef KL_CUE_L
-// The gradient's differences f(u + e_i) - f(u - e_i) (raycast.cl's kl_gradient). Where every
-// shading lane is at least a voxel inside the border, the six samples are the centre sample's
-// corner block `at` shifted by one voxel, with its weights: 32 distinct voxels per lane, the
-// arithmetic of the generic rule in the same order. Elsewhere the generic rule.
+// The gradient's differences f(u + e_i) - f(u - e_i) (raycast.cl's kl_gradient). For a lane at
+// least a voxel inside the border the six samples are the centre sample's corner block `at`
+// shifted by one voxel, with its weights (32 distinct voxels); elsewhere the generic rule. The
+// choice is per lane, by the lane's own position (never by its neighbours), so a sample's value
+// does not depend on where the other rays are: skipping stays bit-exact.
 inline void kl_gradient_lanes(__global const float* v, int3 n, const kl_corners8* at, lanef ux,
                               lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
     const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
                            y < (float)(n.y - 2) && z < (float)(n.z - 2);
-    if (all(interior || !shade)) {
-        const int sy = n.x, sz = n.x * n.y;
-        // Lanes that do not shade read around a safe interior voxel; their result is unused.
-        const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
-        const lanef wx = at->wx, wy = at->wy, wz = at->wz;
+    const int sy = n.x, sz = n.x * n.y;
+    // Lanes that are not interior read around a safe interior voxel; their result is replaced.
+    const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
+    const lanef wx = at->wx, wy = at->wy, wz = at->wz;
 #define V(dx, dy, dz) kl_gather(v, base + ((dx) + (dy)*sy + (dz)*sz))
 #define TRI(ax, ay, az)                                                                            \
     mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
@@ -105,16 +105,23 @@ inline void kl_gradient_lanes(__global const float* v, int3 n, const kl_corners8
         mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), wx),                                     \
             mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), wx), wy),                        \
         wz)
-        *gx = TRI(1, 0, 0) - TRI(-1, 0, 0);
-        *gy = TRI(0, 1, 0) - TRI(0, -1, 0);
-        *gz = TRI(0, 0, 1) - TRI(0, 0, -1);
+    *gx = TRI(1, 0, 0) - TRI(-1, 0, 0);
+    *gy = TRI(0, 1, 0) - TRI(0, -1, 0);
+    *gz = TRI(0, 0, 1) - TRI(0, 0, -1);
 #undef TRI
 #undef V
-        return;
+    const lanei border = shade && !interior;
+    if (any(border)) {
+        *gx = select(*gx,
+                     kl_trilinear(v, n, ux + 1.0f, uy, uz) - kl_trilinear(v, n, ux - 1.0f, uy, uz),
+                     border);
+        *gy = select(*gy,
+                     kl_trilinear(v, n, ux, uy + 1.0f, uz) - kl_trilinear(v, n, ux, uy - 1.0f, uz),
+                     border);
+        *gz = select(*gz,
+                     kl_trilinear(v, n, ux, uy, uz + 1.0f) - kl_trilinear(v, n, ux, uy, uz - 1.0f),
+                     border);
     }
-    *gx = kl_trilinear(v, n, ux + 1.0f, uy, uz) - kl_trilinear(v, n, ux - 1.0f, uy, uz);
-    *gy = kl_trilinear(v, n, ux, uy + 1.0f, uz) - kl_trilinear(v, n, ux, uy - 1.0f, uz);
-    *gz = kl_trilinear(v, n, ux, uy, uz + 1.0f) - kl_trilinear(v, n, ux, uy, uz - 1.0f);
 }
 #endif
 
