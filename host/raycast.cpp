@@ -134,9 +134,8 @@ RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool 
       kernel_(ctx.programs().kernel(
           lanes ? "raycast_lanes.cl" : "raycast.cl", lanes ? "raycast_lanes" : "raycast",
           raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage))) {
-    if (lanes &&
-        (ctx.usesImages() || storage.light != Storage::Float || storage.shape != Storage::Float))
-        throw Error("the lane-packed ray cast needs buffer sampling and float storage");
+    if (lanes && ctx.usesImages())
+        throw Error("the lane-packed ray cast needs buffer sampling");
 }
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,

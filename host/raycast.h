@@ -41,7 +41,7 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
 
 class RaycastKernel {
 public:
-    /// lanes: kernels/raycast_lanes.cl (eight rays per work-item; buffer sampling, float storage,
+    /// lanes: kernels/raycast_lanes.cl (eight rays per work-item; buffer sampling, any storage,
     /// fewer than 2^31 voxels and light values) instead of raycast.cl.
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
                   StorageOptions storage = {}, bool lanes = false);

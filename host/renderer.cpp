@@ -274,8 +274,7 @@ Image Renderer::render(const RenderParams& params) {
     // One kernel object per option set, kept across frames (the program cache builds each once).
     const StorageOptions storage{params.lightStorage, params.shapeStorage};
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
-    const bool lanes = rayLanes_ && !ctx_->usesImages() && storage.light == Storage::Float &&
-                       storage.shape == Storage::Float &&
+    const bool lanes = rayLanes_ && !ctx_->usesImages() &&
                        std::uint64_t(dims_.x) * dims_.y * dims_.z < (std::uint64_t(1) << 31) &&
                        lightValues < (std::uint64_t(1) << 31);
     auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,

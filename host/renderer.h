@@ -41,7 +41,7 @@ public:
             lightKey_.reset();
         lightLanes_ = enabled;
     }
-    /// The lane-packed ray cast on buffer devices with float storage (on by default;
+    /// The lane-packed ray cast on buffer devices (on by default;
     /// kernels/raycast_lanes.cl). Off: raycast.cl's one ray per work-item.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
     /// The current brick classification (for tests and the benchmark).

@@ -4,8 +4,9 @@
 // so the lanes are written out by hand. Each lane keeps its own sample index: a lane in an empty
 // brick leaps while the others shade, a finished lane (past its box, or opaque) idles until all
 // eight are done. Loads are gathered lane by lane.
-// Buffers with float storage only (the host falls back to raycast.cl otherwise), volumes of fewer
-// than 2^31 voxels. Options: KL_CUE_GI, KL_CUE_L, KL_CUE_O, KL_ORTHO, KL_SKIP_EMPTY as raycast.cl.
+// Buffers only (images: raycast.cl), volumes of fewer than 2^31 voxels and light values. Options:
+// KL_CUE_GI, KL_CUE_L, KL_CUE_O, KL_ORTHO, KL_SKIP_EMPTY and the stored formats KL_LIGHT_HALF /
+// KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE as raycast.cl (storage.clh's decode, per corner).
 #include "shared_types.clh"
 
 typedef float8 lanef;
@@ -78,6 +79,50 @@ inline lanef kl_blend(__global const float* grid, const kl_corners8* k, int chan
     return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);
 }
 
+// The stored light and g volumes (storage.clh): the same blend with each corner decoded.
+#define KL_DEFINE_BLEND(NAME, GRID, LOAD)                                                          \
+    inline lanef NAME(GRID grid, const kl_corners8* k, int channels, int c, float scale,           \
+                      float offset) {                                                              \
+        const lanei a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;                          \
+        lanef v[8];                                                                                \
+        const lanei idx[8] = {k->r00 * channels + a0, k->r00 * channels + a1,                      \
+                              k->r10 * channels + a0, k->r10 * channels + a1,                      \
+                              k->r01 * channels + a0, k->r01 * channels + a1,                      \
+                              k->r11 * channels + a0, k->r11 * channels + a1};                     \
+        for (int q = 0; q < 8; ++q) {                                                              \
+            const lanei i = idx[q];                                                                \
+            v[q] = (lanef)(LOAD(i.s0), LOAD(i.s1), LOAD(i.s2), LOAD(i.s3), LOAD(i.s4), LOAD(i.s5), \
+                           LOAD(i.s6), LOAD(i.s7));                                                \
+        }                                                                                          \
+        const lanef c00 = mix(v[0], v[1], k->wx), c10 = mix(v[2], v[3], k->wx);                    \
+        const lanef c01 = mix(v[4], v[5], k->wx), c11 = mix(v[6], v[7], k->wx);                    \
+        return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);                             \
+    }
+
+#if defined(KL_LIGHT_HALF)
+#define KL_LIGHT_GRID __global const half*
+#define KL_LOAD_LIGHT(i) vload_half((i), grid)
+#elif defined(KL_LIGHT_BYTE)
+#define KL_LIGHT_GRID __global const uchar*
+#define KL_LOAD_LIGHT(i) ((float)grid[(i)] * scale) // code * light per code step
+#else
+#define KL_LIGHT_GRID __global const float*
+#define KL_LOAD_LIGHT(i) grid[(i)]
+#endif
+KL_DEFINE_BLEND(kl_blend_light, KL_LIGHT_GRID, KL_LOAD_LIGHT)
+
+#if defined(KL_SHAPE_HALF)
+#define KL_SHAPE_GRID __global const half*
+#define KL_LOAD_SHAPE(i) vload_half((i), grid)
+#elif defined(KL_SHAPE_BYTE)
+#define KL_SHAPE_GRID __global const uchar*
+#define KL_LOAD_SHAPE(i) fma((float)grid[(i)], scale, offset) // g of code 0 + code * step
+#else
+#define KL_SHAPE_GRID __global const float*
+#define KL_LOAD_SHAPE(i) grid[(i)]
+#endif
+KL_DEFINE_BLEND(kl_blend_shape, KL_SHAPE_GRID, KL_LOAD_SHAPE)
+
 inline lanef kl_trilinear(__global const float* grid, int3 n, lanef ux, lanef uy, lanef uz) {
     const kl_corners8 k = kl_corners_lanes(n, ux, uy, uz);
     return kl_blend(grid, &k, 1, 0);
@@ -129,10 +174,9 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
-__kernel void raycast_lanes(__global const float* volume, __global const float* shape,
-                            __global const float* light, __global const float* transfer,
-                            __global const uchar* occupancy, __global float4* image,
-                            RaycastParams p) {
+__kernel void raycast_lanes(__global const float* volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
+                            __global const float* transfer, __global const uchar* occupancy,
+                            __global float4* image, RaycastParams p) {
     const int px0 = get_global_id(0) * 8, py = get_global_id(1);
     if (px0 >= p.image.x || py >= p.image.y)
         return;
@@ -248,9 +292,9 @@ __kernel void raycast_lanes(__global const float* volume, __global const float* 
                     const lanef lx = ux * p.lightCellScale.x, ly = uy * p.lightCellScale.y,
                                 lz = uz * p.lightCellScale.z;
                     const kl_corners8 lk = kl_corners_lanes(m, lx, ly, lz);
-                    cr *= phase * kl_blend(light, &lk, 4, 0);
-                    cg *= phase * kl_blend(light, &lk, 4, 1);
-                    cb *= phase * kl_blend(light, &lk, 4, 2);
+                    cr *= phase * kl_blend_light(light, &lk, 4, 0, p.lightDecode.x, 0.0f);
+                    cg *= phase * kl_blend_light(light, &lk, 4, 1, p.lightDecode.y, 0.0f);
+                    cb *= phase * kl_blend_light(light, &lk, 4, 2, p.lightDecode.z, 0.0f);
                 }
 #endif
 #ifdef KL_CUE_L
@@ -291,7 +335,10 @@ __kernel void raycast_lanes(__global const float* volume, __global const float* 
 #endif
 #ifdef KL_CUE_O
                 {
-                    const lanef s = clamp(kl_blend(shape, &at, 1, 0) + p.shading.x, 0.0f, 1.0f);
+                    const lanef s =
+                        clamp(kl_blend_shape(shape, &at, 1, 0, p.shapeDecode.y, p.shapeDecode.x) +
+                                  p.shading.x,
+                              0.0f, 1.0f);
                     cr *= s;
                     cg *= s;
                     cb *= s;

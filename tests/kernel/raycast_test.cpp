@@ -158,3 +158,34 @@ TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lan
                 worst, frames / 2);
     CHECK(frames == 48);
 }
+
+TEST_CASE("the lane-packed ray cast decodes the stored light and g volumes as raycast.cl does",
+          "[raycast][lanes]") {
+    const Volume v = test::blobVolume({24, 20, 17}, {1, 0.9, 1.2}, 4);
+    Renderer renderer(test::testContext(), v,
+                      test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6));
+    if (renderer.context().usesImages()) {
+        WARN("image sampling: the lane ray cast is for buffer devices only");
+        return;
+    }
+    for (Storage light : allStorages())
+        for (Storage shape : allStorages()) {
+            RenderParams p;
+            p.mode = Mode::GI_L_O;
+            p.width = 29;
+            p.height = 13;
+            p.earlyTermination = 0.0;
+            p.lightStorage = light;
+            p.shapeStorage = shape;
+            renderer.setLaneRaycast(true);
+            const Image a = renderer.render(p);
+            renderer.setLaneRaycast(false);
+            const Image b = renderer.render(p);
+            double m = 0.0;
+            for (std::size_t i = 0; i < a.rgb.size(); ++i)
+                m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
+            INFO("light " << storageName(light) << " g " << storageName(shape));
+            CHECK(m <= 1e-4);
+        }
+    renderer.setLaneRaycast(true);
+}
