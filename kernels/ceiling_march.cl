@@ -126,34 +126,14 @@ __kernel void ceiling_march_lanes(__global const float* volume, __global float4*
         transmittance *= 1.0f - alpha;
         samples -= active; // active lanes are -1
     }
+    float a[8], tr[8];
+    int c[8];
+    vstore8(acc, 0, a);
+    vstore8(transmittance, 0, tr);
+    vstore8(samples, 0, c);
     for (int j = 0; j < 8 && px0 + j < size.x; ++j) {
         const size_t i = (size_t)py * (size_t)size.x + (size_t)(px0 + j);
-        const float8 a = acc, tr = transmittance;
-        const float av = j == 0   ? a.s0
-                         : j == 1 ? a.s1
-                         : j == 2 ? a.s2
-                         : j == 3 ? a.s3
-                         : j == 4 ? a.s4
-                         : j == 5 ? a.s5
-                         : j == 6 ? a.s6
-                                  : a.s7;
-        const float tv = j == 0   ? tr.s0
-                         : j == 1 ? tr.s1
-                         : j == 2 ? tr.s2
-                         : j == 3 ? tr.s3
-                         : j == 4 ? tr.s4
-                         : j == 5 ? tr.s5
-                         : j == 6 ? tr.s6
-                                  : tr.s7;
-        const int sv = j == 0   ? samples.s0
-                       : j == 1 ? samples.s1
-                       : j == 2 ? samples.s2
-                       : j == 3 ? samples.s3
-                       : j == 4 ? samples.s4
-                       : j == 5 ? samples.s5
-                       : j == 6 ? samples.s6
-                                : samples.s7;
-        image[i] = (float4)(av, av, av, tv);
-        counts[i] = (uint)sv;
+        image[i] = (float4)(a[j], a[j], a[j], tr[j]);
+        counts[i] = (uint)c[j];
     }
 }

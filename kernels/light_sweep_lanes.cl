@@ -10,6 +10,7 @@
 // (float4, x fastest), written by the gather (p.ring.z = 1) or by light_flush_lanes.
 // Buffers only (never KL_USE_IMAGES); the host uses this file when the data volume has fewer than
 // 2^31 voxels (32-bit lane indices). Options: KL_RDRS10, KL_SKIP_EMPTY as in light_propagation.cl.
+#include "lanes.clh"
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
@@ -38,33 +39,6 @@ inline void kl_store_share(__global float4* light, const LightParams* p, int a, 
     const size_t i = kl_light_cell(p, a, b, k);
     const float3 share = p->mix.y * l;
     light[i] = (float4)(p->mix.z != 0.0f ? light[i].xyz + share : share, 1.0f);
-}
-
-inline float kl_lane(float8 v, int j) {
-    switch (j) {
-    case 0:
-        return v.s0;
-    case 1:
-        return v.s1;
-    case 2:
-        return v.s2;
-    case 3:
-        return v.s3;
-    case 4:
-        return v.s4;
-    case 5:
-        return v.s5;
-    case 6:
-        return v.s6;
-    default:
-        return v.s7;
-    }
-}
-
-// Eight values of `plane` at lane indices i (all valid addresses).
-inline float8 kl_gather(__global const float* plane, int8 i) {
-    return (float8)(plane[i.s0], plane[i.s1], plane[i.s2], plane[i.s3], plane[i.s4], plane[i.s5],
-                    plane[i.s6], plane[i.s7]);
 }
 
 // Entry slice (M12): I in every cell, d = 1.
@@ -108,27 +82,6 @@ inline float8 kl_bilinear_lanes(__global const float* plane, const LightParams* 
         c11 = b1in ? select(edge, kl_gather(plane, rb1 + ca1), in1) : edge;
     }
     return mix(mix(c00, c10, wa), mix(c01, c11, wa), (float8)(wb));
-}
-
-// Trilinear sample of the data at eight points (docs/model.md "Sampling a grid").
-inline float8 kl_sample_lanes(__global const float* grid, int3 n, float8 ux, float8 uy, float8 uz) {
-    const float8 x = clamp(ux - 0.5f, 0.0f, (float)(n.x - 1));
-    const float8 y = clamp(uy - 0.5f, 0.0f, (float)(n.y - 1));
-    const float8 z = clamp(uz - 0.5f, 0.0f, (float)(n.z - 1));
-    const int8 x0 = min(convert_int8(floor(x)), max(n.x - 2, 0));
-    const int8 y0 = min(convert_int8(floor(y)), max(n.y - 2, 0));
-    const int8 z0 = min(convert_int8(floor(z)), max(n.z - 2, 0));
-    const int8 x1 = min(x0 + 1, n.x - 1), y1 = min(y0 + 1, n.y - 1), z1 = min(z0 + 1, n.z - 1);
-    const float8 wx = x - convert_float8(x0), wy = y - convert_float8(y0),
-                 wz = z - convert_float8(z0);
-    const int sy = n.x, sz = n.x * n.y;
-    const int8 r00 = z0 * sz + y0 * sy, r10 = z0 * sz + y1 * sy;
-    const int8 r01 = z1 * sz + y0 * sy, r11 = z1 * sz + y1 * sy;
-    const float8 c00 = mix(kl_gather(grid, r00 + x0), kl_gather(grid, r00 + x1), wx);
-    const float8 c10 = mix(kl_gather(grid, r10 + x0), kl_gather(grid, r10 + x1), wx);
-    const float8 c01 = mix(kl_gather(grid, r01 + x0), kl_gather(grid, r01 + x1), wx);
-    const float8 c11 = mix(kl_gather(grid, r11 + x0), kl_gather(grid, r11 + x1), wx);
-    return mix(mix(c00, c10, wy), mix(c01, c11, wy), wz);
 }
 
 // Channel c of the transfer function at eight scalars (transfer.clh's rule).
@@ -192,7 +145,7 @@ __kernel void light_transmit_lanes(__global const float* volume, __global const 
     }
 #endif
     if (any(visible)) {
-        const float8 f = kl_sample_lanes(volume, n, ux, uy, uz);
+        const float8 f = kl_trilinear(volume, n, ux, uy, uz);
         const int size = p.dims.w;
         const float8 x = clamp(f, 0.0f, 1.0f) * (float)(size - 1);
         const int8 i0 = min(convert_int8(x), size - 2);

@@ -7,77 +7,8 @@
 // Buffers only (images: raycast.cl), volumes of fewer than 2^31 voxels and light values. Options:
 // KL_CUE_GI, KL_CUE_L, KL_CUE_O, KL_ORTHO, KL_SKIP_EMPTY and the stored formats KL_LIGHT_HALF /
 // KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE as raycast.cl (storage.clh's decode, per corner).
+#include "lanes.clh"
 #include "shared_types.clh"
-
-typedef float8 lanef;
-typedef int8 lanei;
-
-inline float kl_lane(lanef v, int j) {
-    switch (j) {
-    case 0:
-        return v.s0;
-    case 1:
-        return v.s1;
-    case 2:
-        return v.s2;
-    case 3:
-        return v.s3;
-    case 4:
-        return v.s4;
-    case 5:
-        return v.s5;
-    case 6:
-        return v.s6;
-    default:
-        return v.s7;
-    }
-}
-
-inline lanef kl_gather(__global const float* a, lanei i) {
-    return (lanef)(a[i.s0], a[i.s1], a[i.s2], a[i.s3], a[i.s4], a[i.s5], a[i.s6], a[i.s7]);
-}
-
-// Corners and weights of the trilinear rule of sampling.clh (cell-centred, clamp to edge) at
-// eight points: the four x-rows (r00: y0 z0, r10: y1 z0, r01: y0 z1, r11: y1 z1) in cells.
-typedef struct {
-    lanei r00, r10, r01, r11, x0, x1;
-    lanef wx, wy, wz;
-} kl_corners8;
-
-inline kl_corners8 kl_corners_lanes(int3 n, lanef ux, lanef uy, lanef uz) {
-    kl_corners8 k;
-    const lanef x = clamp(ux - 0.5f, 0.0f, (float)(n.x - 1));
-    const lanef y = clamp(uy - 0.5f, 0.0f, (float)(n.y - 1));
-    const lanef z = clamp(uz - 0.5f, 0.0f, (float)(n.z - 1));
-    k.x0 = min(convert_int8(floor(x)), max(n.x - 2, 0));
-    const lanei y0 = min(convert_int8(floor(y)), max(n.y - 2, 0));
-    const lanei z0 = min(convert_int8(floor(z)), max(n.z - 2, 0));
-    k.x1 = min(k.x0 + 1, n.x - 1);
-    const lanei y1 = min(y0 + 1, n.y - 1), z1 = min(z0 + 1, n.z - 1);
-    k.wx = x - convert_float8(k.x0);
-    k.wy = y - convert_float8(y0);
-    k.wz = z - convert_float8(z0);
-    const int sy = n.x, sz = n.x * n.y;
-    k.r00 = z0 * sz + y0 * sy;
-    k.r10 = z0 * sz + y1 * sy;
-    k.r01 = z1 * sz + y0 * sy;
-    k.r11 = z1 * sz + y1 * sy;
-    return k;
-}
-
-// Channel c of a grid of `channels` floats per cell at the corners k.
-inline lanef kl_blend(__global const float* grid, const kl_corners8* k, int channels, int c) {
-    const lanei a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;
-    const lanef c00 = mix(kl_gather(grid, k->r00 * channels + a0),
-                          kl_gather(grid, k->r00 * channels + a1), k->wx);
-    const lanef c10 = mix(kl_gather(grid, k->r10 * channels + a0),
-                          kl_gather(grid, k->r10 * channels + a1), k->wx);
-    const lanef c01 = mix(kl_gather(grid, k->r01 * channels + a0),
-                          kl_gather(grid, k->r01 * channels + a1), k->wx);
-    const lanef c11 = mix(kl_gather(grid, k->r11 * channels + a0),
-                          kl_gather(grid, k->r11 * channels + a1), k->wx);
-    return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);
-}
 
 // The stored light and g volumes (storage.clh): the same blend with each corner decoded.
 #define KL_DEFINE_BLEND(NAME, GRID, LOAD)                                                          \
@@ -122,11 +53,6 @@ KL_DEFINE_BLEND(kl_blend_light, KL_LIGHT_GRID, KL_LOAD_LIGHT)
 #define KL_LOAD_SHAPE(i) grid[(i)]
 #endif
 KL_DEFINE_BLEND(kl_blend_shape, KL_SHAPE_GRID, KL_LOAD_SHAPE)
-
-inline lanef kl_trilinear(__global const float* grid, int3 n, lanef ux, lanef uy, lanef uz) {
-    const kl_corners8 k = kl_corners_lanes(n, ux, uy, uz);
-    return kl_blend(grid, &k, 1, 0);
-}
 
 #ifdef KL_CUE_L
 // The gradient's differences f(u + e_i) - f(u - e_i) (raycast.cl's kl_gradient). For a lane at
