@@ -34,6 +34,44 @@ struct Point {
     double frameMs() const { return raycastMs + lightMs; }
 };
 
+// One point as JSON and as a CSV row. storage: a GI point has no g volume ("-", null).
+nlohmann::json pointJson(const Point& p, bool storage) {
+    const bool noShape = storage && p.mode == Mode::GI;
+    return {{"mode", modeName(p.mode)},
+            {"light_storage", storageName(p.lightStorage)},
+            {"shape_storage",
+             noShape ? nlohmann::json(nullptr) : nlohmann::json(storageName(p.shapeStorage))},
+            {"step", p.step},
+            {"light_scale", p.scale},
+            {"early_termination", p.termination},
+            {"raycast_ms", p.raycastMs},
+            {"light_ms", p.lightMs},
+            {"frame_ms", p.frameMs()},
+            {"rmse", p.metrics.rmse},
+            {"psnr", std::min(p.metrics.psnr, 999.0)},
+            {"ssim", p.metrics.ssim},
+            {"max_abs", p.metrics.maxAbs}};
+}
+
+std::vector<std::string> pointRow(const std::string& volume, const Point& p, bool storage,
+                                  const std::string& pareto) {
+    const bool noShape = storage && p.mode == Mode::GI;
+    return {volume,
+            modeName(p.mode),
+            storageName(p.lightStorage),
+            noShape ? "-" : storageName(p.shapeStorage),
+            format("%g", p.step),
+            format("%g", p.scale),
+            format("%g", p.termination),
+            format("%.4g", p.raycastMs),
+            format("%.4g", p.lightMs),
+            format("%.4g", p.frameMs()),
+            format("%.6g", p.metrics.rmse),
+            format("%.4g", std::min(p.metrics.psnr, 999.0)),
+            format("%.6g", p.metrics.ssim),
+            pareto};
+}
+
 // The storage axis (issue 4): at the current default and at E2's own discretization (where only
 // float rounding and the storage remain), light storage in GI (the light volume alone) and g
 // storage, alone and with the same light storage, in GI+L+O.
@@ -400,27 +438,10 @@ nlohmann::json runErrorSweep(Bench& bench) {
         for (const auto& p : points) {
             if (isDefault(p))
                 def = &p;
-            const double psnr = std::min(p.metrics.psnr, 999.0);
-            pts.push_back({{"mode", modeName(p.mode)},
-                           {"light_storage", storageName(p.lightStorage)},
-                           {"shape_storage", storageName(p.shapeStorage)},
-                           {"step", p.step},
-                           {"light_scale", p.scale},
-                           {"early_termination", p.termination},
-                           {"raycast_ms", p.raycastMs},
-                           {"light_ms", p.lightMs},
-                           {"frame_ms", p.frameMs()},
-                           {"rmse", p.metrics.rmse},
-                           {"psnr", psnr},
-                           {"ssim", p.metrics.ssim},
-                           {"max_abs", p.metrics.maxAbs},
-                           {"pareto", p.front}});
-            rows.push_back(
-                {bv.key, modeName(p.mode), storageName(p.lightStorage), storageName(p.shapeStorage),
-                 format("%g", p.step), format("%g", p.scale), format("%g", p.termination),
-                 format("%.4g", p.raycastMs), format("%.4g", p.lightMs),
-                 format("%.4g", p.frameMs()), format("%.6g", p.metrics.rmse), format("%.4g", psnr),
-                 format("%.6g", p.metrics.ssim), p.front ? "1" : "0"});
+            nlohmann::json j = pointJson(p, false);
+            j["pareto"] = p.front;
+            pts.push_back(j);
+            rows.push_back(pointRow(bv.key, p, false, p.front ? "1" : "0"));
             const std::string k = format("%g/%g/%g", p.step, p.scale, p.termination);
             worstPsnr[k].push_back(p.metrics.psnr);
             relTime[k].push_back(0.0); // set below, once the default point is known
@@ -431,30 +452,8 @@ nlohmann::json runErrorSweep(Bench& bench) {
                 def && def->frameMs() > 0 ? p.frameMs() / def->frameMs() : p.frameMs();
         nlohmann::json storageJson = nlohmann::json::array();
         for (const auto& p : storagePoints) {
-            const double psnr = std::min(p.metrics.psnr, 999.0);
-            storageJson.push_back(
-                {{"mode", modeName(p.mode)},
-                 {"light_storage", storageName(p.lightStorage)},
-                 {"shape_storage", p.mode == Mode::GI
-                                       ? nlohmann::json(nullptr)
-                                       : nlohmann::json(storageName(p.shapeStorage))},
-                 {"step", p.step},
-                 {"light_scale", p.scale},
-                 {"early_termination", p.termination},
-                 {"raycast_ms", p.raycastMs},
-                 {"light_ms", p.lightMs},
-                 {"frame_ms", p.frameMs()},
-                 {"rmse", p.metrics.rmse},
-                 {"psnr", psnr},
-                 {"ssim", p.metrics.ssim},
-                 {"max_abs", p.metrics.maxAbs}});
-            rows.push_back({bv.key, modeName(p.mode), storageName(p.lightStorage),
-                            p.mode == Mode::GI ? "-" : storageName(p.shapeStorage),
-                            format("%g", p.step), format("%g", p.scale),
-                            format("%g", p.termination), format("%.4g", p.raycastMs),
-                            format("%.4g", p.lightMs), format("%.4g", p.frameMs()),
-                            format("%.6g", p.metrics.rmse), format("%.4g", psnr),
-                            format("%.6g", p.metrics.ssim), "-"});
+            storageJson.push_back(pointJson(p, true));
+            rows.push_back(pointRow(bv.key, p, true, "-"));
         }
         out["volumes"].push_back(
             {{"volume", bv.key},

@@ -11,6 +11,10 @@
 
 namespace keylight {
 
+namespace {
+constexpr std::uint64_t kLaneIndexLimit = std::uint64_t(1) << 31;
+}
+
 bool Renderer::LightKey::operator==(const LightKey& o) const {
     return direction == o.direction && intensity == o.intensity && scale == o.scale &&
            softness == o.softness && chroma == o.chroma && beta == o.beta && rdrs10 == o.rdrs10 &&
@@ -30,6 +34,8 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         ctx_->queue().enqueueWriteBuffer(volumeBuffer_, CL_TRUE, 0, bytes, volume.f.data());
     });
     ctx_->countUpload(bytes);
+    // The lane kernels (CPU devices) index the data with 32-bit lanes.
+    lanesFit_ = !ctx_->usesImages() && std::uint64_t(volume.voxelCount()) < kLaneIndexLimit;
     dummyBuffer_ = allocate(sizeof(cl_float4), "a placeholder buffer");
     if (ctx_->usesImages()) {
         volumeImage_ = imageFromBuffer(
@@ -183,8 +189,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         productBuffer_ = allocate((maxSlice + 16) * sizeof(cl_float4), "the light product slice");
         lightDims_ = m;
     }
-    const bool lanes = lightLanes_ && !ctx_->usesImages() &&
-                       std::uint64_t(dims_.x) * dims_.y * dims_.z < (std::uint64_t(1) << 31);
+    const bool lanes = lightLanes_ && lanesFit_;
     auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
         kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes);
@@ -273,10 +278,9 @@ Image Renderer::render(const RenderParams& params) {
     }
     // One kernel object per option set, kept across frames (the program cache builds each once).
     const StorageOptions storage{params.lightStorage, params.shapeStorage};
+    // The lane ray cast indexes the light volume's floats with 32-bit lanes too.
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
-    const bool lanes = rayLanes_ && !ctx_->usesImages() &&
-                       std::uint64_t(dims_.x) * dims_.y * dims_.z < (std::uint64_t(1) << 31) &&
-                       lightValues < (std::uint64_t(1) << 31);
+    const bool lanes = rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit;
     auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
                                                    ctx_->usesImages(), skipEmpty_, storage) +
                                     (lanes ? " lanes" : "")];

@@ -133,6 +133,7 @@ private:
     cl::Buffer occupancyBuffer_;
     bool skipEmpty_ = true;
     bool lightLanes_ = true, rayLanes_ = true;
+    bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
 };
 
 } // namespace keylight

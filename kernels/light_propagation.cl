@@ -15,23 +15,10 @@
 // holds an earlier sweep (else overwritten). Options: KL_RDRS10 keeps the direct term (M15);
 // KL_USE_IMAGES samples the data from an image; KL_SKIP_EMPTY skips sampling in bricks the
 // occupancy grid marks empty.
+#include "light_store.clh"
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
-
-inline size_t kl_light_index(const LightParams* p, int a, int b, int k) {
-    const int4 c = a * p->axisU + b * p->axisV + k * p->axisK;
-    return ((size_t)c.z * (size_t)p->lightDims.y + (size_t)c.y) * (size_t)p->lightDims.x +
-           (size_t)c.x;
-}
-
-// Stores this sweep's share of L at cell (a, b) of slice k.
-inline void kl_store_light(__global float4* light, const LightParams* p, int a, int b, int k,
-                           float3 l) {
-    const size_t i = kl_light_index(p, a, b, k);
-    const float3 share = p->mix.y * l;
-    light[i] = (float4)(p->mix.z != 0.0f ? light[i].xyz + share : share, 1.0f);
-}
 
 inline size_t kl_slot(const LightParams* p, int slot) {
     return (size_t)slot * (size_t)p->slice.x * (size_t)p->slice.y;

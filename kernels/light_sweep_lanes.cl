@@ -11,17 +11,12 @@
 // Buffers only (never KL_USE_IMAGES); the host uses this file when the data volume has fewer than
 // 2^31 voxels (32-bit lane indices). Options: KL_RDRS10, KL_SKIP_EMPTY as in light_propagation.cl.
 #include "lanes.clh"
+#include "light_store.clh"
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
 
 #define KL_PAD 16 // floats after each plane, so that a vload8 at a row's end stays in the buffer
-
-inline size_t kl_light_cell(const LightParams* p, int a, int b, int k) {
-    const int4 c = a * p->axisU + b * p->axisV + k * p->axisK;
-    return ((size_t)c.z * (size_t)p->lightDims.y + (size_t)c.y) * (size_t)p->lightDims.x +
-           (size_t)c.x;
-}
 
 inline size_t kl_plane_stride(const LightParams* p) {
     return (size_t)p->slice.x * (size_t)p->slice.y + KL_PAD;
@@ -32,13 +27,6 @@ inline size_t kl_product_stride(const LightParams* p) {
 // First float of channel c (0 r, 1 g, 2 b, 3 d) of ring slot `slot`.
 inline size_t kl_plane(const LightParams* p, int slot, int c) {
     return ((size_t)slot * 4 + (size_t)c) * kl_plane_stride(p);
-}
-
-inline void kl_store_share(__global float4* light, const LightParams* p, int a, int b, int k,
-                           float3 l) {
-    const size_t i = kl_light_cell(p, a, b, k);
-    const float3 share = p->mix.y * l;
-    light[i] = (float4)(p->mix.z != 0.0f ? light[i].xyz + share : share, 1.0f);
 }
 
 // Entry slice (M12): I in every cell, d = 1.
@@ -52,7 +40,7 @@ __kernel void light_entry_lanes(__global float* ring, __global float4* light, Li
         for (int c = 0; c < 4; ++c)
             ring[kl_plane(&p, p.ring.y, c) + cell] = value[c];
         if (p.ring.z != 0)
-            kl_store_share(light, &p, a0 + j, b, p.slice.z, p.intensity.xyz);
+            kl_store_light(light, &p, a0 + j, b, p.slice.z, p.intensity.xyz);
     }
 }
 
@@ -234,7 +222,7 @@ __kernel void light_gather_lanes(__global const float* product, __global float* 
     const float8 lr = s[0], lg = s[1], lb = s[2];
 #endif
     for (int j = 0; j < 8 && a0 + j < mu; ++j)
-        kl_store_share(light, &p, a0 + j, b, p.slice.z,
+        kl_store_light(light, &p, a0 + j, b, p.slice.z,
                        (float3)(kl_lane(lr, j), kl_lane(lg, j), kl_lane(lb, j)));
 }
 
@@ -256,6 +244,6 @@ __kernel void light_flush_lanes(__global const float* ring, __global float4* lig
 #else
             const float3 l = s;
 #endif
-            kl_store_share(light, &p, a0 + j, b, p.slice.z + i * p.ring.w, l);
+            kl_store_light(light, &p, a0 + j, b, p.slice.z + i * p.ring.w, l);
         }
 }

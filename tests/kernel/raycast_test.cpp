@@ -110,6 +110,23 @@ TEST_CASE("early ray termination stops where the transmittance falls below the t
     CHECK(std::abs(early.pixel(15, 15)[2] - full.pixel(15, 15)[2]) > 1e-3);
 }
 
+namespace {
+
+// Max abs difference between the lane-packed ray cast and raycast.cl for the same frame.
+double laneDifference(Renderer& renderer, const RenderParams& p) {
+    renderer.setLaneRaycast(true);
+    const Image a = renderer.render(p);
+    renderer.setLaneRaycast(false);
+    const Image b = renderer.render(p);
+    renderer.setLaneRaycast(true);
+    double m = 0.0;
+    for (std::size_t i = 0; i < a.rgb.size(); ++i)
+        m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
+    return m;
+}
+
+} // namespace
+
 TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lanes]") {
     // kernels/raycast_lanes.cl (eight rays per work-item) against raycast.cl on the same device
     // and the same light and g volumes: the same samples and the same arithmetic per sample, so
@@ -137,13 +154,7 @@ TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lan
                     p.camera.azimuthDeg = ortho ? 140 : 25;
                     p.earlyTermination = et;
                     p.keyLight.direction = {0.3, -0.8, -0.4};
-                    renderer.setLaneRaycast(true);
-                    const Image a = renderer.render(p);
-                    renderer.setLaneRaycast(false);
-                    const Image b = renderer.render(p);
-                    double m = 0.0;
-                    for (std::size_t i = 0; i < a.rgb.size(); ++i)
-                        m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
+                    const double m = laneDifference(renderer, p);
                     INFO(modeName(mode) << (ortho ? " ortho" : " perspective") << " skip " << skip
                                         << " early termination " << et);
                     // Rounding alone, except where a ray's transmittance crosses the early
@@ -153,7 +164,6 @@ TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lan
                     ++frames;
                 }
     }
-    renderer.setLaneRaycast(true);
     std::printf("lane vs one-ray ray cast: max abs %.3g over %d frames without early termination\n",
                 worst, frames / 2);
     CHECK(frames == 48);
@@ -177,15 +187,7 @@ TEST_CASE("the lane-packed ray cast decodes the stored light and g volumes as ra
             p.earlyTermination = 0.0;
             p.lightStorage = light;
             p.shapeStorage = shape;
-            renderer.setLaneRaycast(true);
-            const Image a = renderer.render(p);
-            renderer.setLaneRaycast(false);
-            const Image b = renderer.render(p);
-            double m = 0.0;
-            for (std::size_t i = 0; i < a.rgb.size(); ++i)
-                m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
             INFO("light " << storageName(light) << " g " << storageName(shape));
-            CHECK(m <= 1e-4);
+            CHECK(laneDifference(renderer, p) <= 1e-4);
         }
-    renderer.setLaneRaycast(true);
 }
