@@ -64,6 +64,14 @@ glm::ivec2 parseSize(const std::string& flag, const std::string& text) {
     return size;
 }
 
+Mode parseModeFlag(const std::string& flag, const std::string& value) {
+    const auto mode = parseMode(value);
+    if (!mode)
+        throw InputError(flag + " '" + value +
+                         "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
+    return *mode;
+}
+
 double checkRange(const std::string& flag, double value, double lo, double hi) {
     if (!std::isfinite(value) || value < lo || value > hi) {
         std::ostringstream s;

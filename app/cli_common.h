@@ -1,6 +1,7 @@
 #pragma once
 // Command-line helpers shared by the subcommands: value parsing that names the flag, device
 // flags, the output-file policy.
+#include "common/params.h"
 #include "host/device.h"
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,8 @@ glm::dvec2 parseVec2(const std::string& flag, const std::string& text);
 glm::ivec2 parseSize(const std::string& flag, const std::string& text);
 /// A finite number in [lo, hi].
 double checkRange(const std::string& flag, double value, double lo, double hi);
+/// A --mode value (any case); InputError naming the flag and the six modes otherwise.
+Mode parseModeFlag(const std::string& flag, const std::string& value);
 
 /// --device and --sampling, shared by every subcommand that opens a device.
 struct DeviceFlags {

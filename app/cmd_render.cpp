@@ -116,13 +116,8 @@ Volume loadVolume(const RenderOptions& o) {
 
 // Defaults (or the --view file), then the flags: with --view only those given override it.
 RenderParams makeParams(const RenderOptions& o, RenderParams p) {
-    if (o.use("--mode")) {
-        auto mode = parseMode(o.mode);
-        if (!mode)
-            throw InputError("--mode '" + o.mode +
-                             "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
-        p.mode = *mode;
-    }
+    if (o.use("--mode"))
+        p.mode = parseModeFlag("--mode", o.mode);
     if (o.use("--light")) {
         p.keyLight.direction = parseVec3("--light", o.light);
         if (!unitDirection(p.keyLight.direction))

@@ -59,13 +59,8 @@ ViewState initialView(const ViewOptions& o) {
         p.width = size.x;
         p.height = size.y;
     }
-    if (o.given("--mode")) {
-        auto mode = parseMode(o.mode);
-        if (!mode)
-            throw InputError("--mode '" + o.mode +
-                             "': expected GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10");
-        p.mode = *mode;
-    }
+    if (o.given("--mode"))
+        p.mode = parseModeFlag("--mode", o.mode);
     if (o.given("--camera")) {
         const glm::dvec3 cam = parseVec3("--camera", o.camera);
         p.camera.azimuthDeg = cam.x;
