@@ -125,41 +125,83 @@ std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const
     return plans;
 }
 
+glm::vec2 clearEnds(const std::vector<glm::vec4>& table) {
+    const int n = int(table.size());
+    int lo = -1;
+    while (lo + 1 < n && table[lo + 1].w <= 0.0f)
+        ++lo;
+    int hi = n;
+    while (hi - 1 >= 0 && table[hi - 1].w <= 0.0f)
+        --hi;
+    return {float(lo), float(hi)};
+}
+
 LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty,
-                                                 bool lanes)
+                                                 int lanes)
     : ctx_(ctx), lanes_(lanes) {
-    if (lanes && ctx.usesImages())
+    if (lanes != 1 && ctx.usesImages())
         throw Error("the lane-packed light sweep needs buffer sampling");
-    std::string options = ctx.usesImages() ? "-DKL_USE_IMAGES" : "";
+    std::string options = "-DKL_LANES=" + std::to_string(lanes);
+    if (ctx.usesImages())
+        options += " -DKL_USE_IMAGES";
     if (rdrs10)
         options += " -DKL_RDRS10";
     if (skipEmpty)
         options += " -DKL_SKIP_EMPTY";
-    const std::string file = lanes ? "light_sweep_lanes.cl" : "light_propagation.cl";
-    const std::string suffix = lanes ? "_lanes" : "";
-    entry_ = ctx.programs().kernel(file, "light_entry" + suffix, options);
-    transmit_ = ctx.programs().kernel(file, "light_transmit" + suffix, options);
-    gather_ = ctx.programs().kernel(file, "light_gather" + suffix, options);
-    flush_ = ctx.programs().kernel(file, "light_flush" + suffix, options);
+    const std::string file = "light_sweep.cl";
+    entry_ = ctx.programs().kernel(file, "light_entry", options);
+    transmit_ = ctx.programs().kernel(file, "light_transmit", options);
+    gather_ = ctx.programs().kernel(file, "light_gather", options);
+    step_ = ctx.programs().kernel(file, "light_step", options);
+    flush_ = ctx.programs().kernel(file, "light_flush", options);
+    transpose_ = ctx.programs().kernel(file, "light_transpose", options);
+}
+
+void LightPropagationKernels::transpose(const cl::Buffer& data, glm::ivec3 dims,
+                                        const cl::Buffer& out) {
+    const cl_int4 d{{dims.x, dims.y, dims.z, 0}};
+    withClErrors("light_transpose arguments", [&] {
+        transpose_.setArg(0, data);
+        transpose_.setArg(1, out);
+        transpose_.setArg(2, d);
+    });
+    ctx_.enqueue("light_transpose", transpose_,
+                 cl::NDRange((dims.y + lanes_ - 1) / lanes_, dims.z, dims.x), cl::NullRange);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
-                                    const cl::Memory& volume, const cl::Buffer& transfer,
+                                    const cl::Memory& volume, const cl::Buffer* slices,
+                                    const cl::Buffer& transfer, glm::vec2 clear,
                                     const cl::Buffer& occupancy, glm::ivec3 bricks,
                                     const cl::Buffer& ring, const cl::Buffer& product,
                                     const cl::Buffer& light) {
     LightParams p = plan.params;
     p.mix.s[2] = accumulate ? 1.0f : 0.0f;
     p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
+    p.clear = {{clear.x, clear.y, 0.0f, 0.0f}};
+    const glm::ivec3 n{p.dims.s[0], p.dims.s[1], p.dims.s[2]};
+    if (slices) {
+        if (plan.lightDims != n)
+            throw Error("light_sweep: data slices need the light grid to be the data grid");
+        // Floats per data slice along k and per row along v, in the layout the taps read.
+        const cl_int nx = n.x, ny = n.y, nz = n.z;
+        if (plan.axisK == 2)
+            p.view = {{nx * ny, nx, 0, 1}};
+        else if (plan.axisK == 1)
+            p.view = {{nx, nx * ny, 0, 1}};
+        else
+            p.view = {{ny * nz, ny, 0, 1}}; // transpose(): y fastest, then z, then x
+    }
+    const cl::Buffer& sliceData = slices ? *slices : transfer; // unread when p.view.w == 0
     // Along y or z a slice's cells are contiguous runs of x: the gather writes the volume itself
     // and two slots suffice. Along x the slices go through all kRingSlots and light_flush.
     const bool direct = plan.axisK != 0;
     const int slots = direct ? 2 : kRingSlots;
     p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
-    // The lane kernels take eight cells along u per work-item.
-    const int per = lanes_ ? 8 : 1;
-    const cl::NDRange local = lanes_ ? cl::NDRange(4, 8) : cl::NDRange(8, 8);
+    // KL_LANES cells along u per work-item.
+    const int per = lanes_;
+    const cl::NDRange local = lanes_ > 1 ? cl::NDRange(2, 8) : cl::NDRange(8, 8);
     const cl::NDRange cells((mu + per - 1) / per, mv);
     const cl::NDRange extended((mu + 2 + per - 1) / per, mv + 2);
     const int count = plan.lightDims[plan.axisK];
@@ -181,6 +223,19 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         entry_.setArg(2, p);
     });
     ctx_.enqueue("light_entry", entry_, cells, local);
+    // With lanes (CPU devices) one light_step per slice; else light_transmit and light_gather.
+    const bool fused = lanes_ > 1;
+    const int strips = (mv + kStepRows - 1) / kStepRows;
+    if (fused) {
+        p.view.s[2] = kStepRows;
+        const std::size_t bytes =
+            std::size_t(strips) * 3 * 4 * (std::size_t(mu) + 2 + 32) * sizeof(float);
+        if (bytes > scratchBytes_) {
+            withClErrors("allocating the light step scratch",
+                         [&] { scratch_ = cl::Buffer(ctx_.context(), CL_MEM_READ_WRITE, bytes); });
+            scratchBytes_ = bytes;
+        }
+    }
     for (int s = 1; s < count; ++s) {
         if (!direct && s % slots == 0)
             flush(s - 1);
@@ -188,13 +243,28 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         p.slice.s[2] = plan.firstSlice + s * plan.direction;
         p.ring.s[0] = (s - 1) % slots;
         p.ring.s[1] = s % slots;
+        if (fused) {
+            withClErrors("light_step arguments", [&] {
+                step_.setArg(0, volume);
+                step_.setArg(1, sliceData);
+                step_.setArg(2, transfer);
+                step_.setArg(3, occupancy);
+                step_.setArg(4, ring);
+                step_.setArg(5, scratch_);
+                step_.setArg(6, light);
+                step_.setArg(7, p);
+            });
+            ctx_.enqueue("light_step", step_, cl::NDRange(strips), cl::NDRange(1));
+            continue;
+        }
         withClErrors("light_transmit arguments", [&] {
             transmit_.setArg(0, volume);
-            transmit_.setArg(1, transfer);
-            transmit_.setArg(2, occupancy);
-            transmit_.setArg(3, ring);
-            transmit_.setArg(4, product);
-            transmit_.setArg(5, p);
+            transmit_.setArg(1, sliceData);
+            transmit_.setArg(2, transfer);
+            transmit_.setArg(3, occupancy);
+            transmit_.setArg(4, ring);
+            transmit_.setArg(5, product);
+            transmit_.setArg(6, p);
         });
         ctx_.enqueue("light_transmit", transmit_, extended, local);
         withClErrors("light_gather arguments", [&] {

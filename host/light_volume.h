@@ -1,5 +1,5 @@
 #pragma once
-// Host side of the light sweep (kernels/light_propagation.cl; M10-M15, docs/model.md).
+// Host side of the light sweep (kernels/light_sweep.cl; M10-M15, docs/model.md).
 #include "common/params.h"
 #include "host/device.h"
 #include "kernels/shared_types.clh"
@@ -35,26 +35,50 @@ std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const
 /// Axis-blending weights W_i for an index-space light direction (zero where an axis is not swept).
 glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 
+/// The transfer table's clear ends (LightParams::clear): x, the largest table coordinate with
+/// alpha <= 0 on all of [0, x] (-1 if alpha(0) > 0); y, the smallest with alpha <= 0 on all of
+/// [y, N - 1] (N if alpha(N - 1) > 0). A tap whose scalar lies there has tau = 1 exactly.
+glm::vec2 clearEnds(const std::vector<glm::vec4>& table);
+
 class LightPropagationKernels {
 public:
-    /// lanes: the CPU variant (kernels/light_sweep_lanes.cl, eight cells per work-item, planar
-    /// slices); needs buffer sampling and fewer than 2^31 voxels. Same numbers within rounding.
-    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty, bool lanes);
+    /// lanes: cells per work-item (KL_LANES of kernels/light_sweep.cl): 1 on GPUs and with
+    /// images; kCpuLanes on CPU devices, which needs buffer sampling and fewer than 2^31 voxels.
+    /// Same numbers within rounding.
+    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty, int lanes);
+    /// The lane width on CPU devices (AVX-512: one register of floats).
+    static constexpr int kCpuLanes = 16;
+    /// Rows of a slice per work-item of light_step, the one-enqueue-per-slice form used with
+    /// lanes (kernels/light_sweep.cl): each strip also computes the product rows just above and
+    /// below it, (R + 2) / R products per cell.
+    static constexpr int kStepRows = 16;
+    /// Padding of a ring or product slice in float4: its four planes of floats are each padded
+    /// by KL_PAD = 32 floats (kernels/light_sweep.cl).
+    static constexpr int kSlicePadding = 32;
     /// Slots of the slice ring: a sweep along x keeps this many slices before light_flush writes
-    /// them into the volume as runs of consecutive x (kernels/light_propagation.cl).
+    /// them into the volume as runs of consecutive x (kernels/light_sweep.cl).
     static constexpr int kRingSlots = 16;
-    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v + 16)
-    /// float4; product: at least (m_u+2)*(m_v+2) + 16 float4.
+    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v +
+    /// kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) + kSlicePadding float4.
     /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
-    /// plan.weight times this sweep's light to `light` instead of overwriting it.
+    /// plan.weight times this sweep's light to `light` instead of overwriting it. slices: where
+    /// the light grid is the data grid (scale 1) on buffers, the data the taps read slice by
+    /// slice: the data buffer along y or z, its transpose() along x; null: the general sampling
+    /// of `volume`. clear: clearEnds() of the transfer table.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
-               const cl::Buffer& transfer, const cl::Buffer& occupancy, glm::ivec3 bricks,
-               const cl::Buffer& ring, const cl::Buffer& product, const cl::Buffer& light);
+               const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
+               const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
+               const cl::Buffer& product, const cl::Buffer& light);
+    /// The data buffer with y fastest, then z, then x (`out`: the same number of floats), which
+    /// sweeps along x read at light scale 1.
+    void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out);
 
 private:
     ClContext& ctx_;
-    bool lanes_;
-    cl::Kernel entry_, transmit_, gather_, flush_;
+    int lanes_;
+    cl::Kernel entry_, transmit_, gather_, step_, flush_, transpose_;
+    cl::Buffer scratch_; ///< light_step's product rows, one block per strip
+    std::size_t scratchBytes_ = 0;
 };
 
 } // namespace keylight

@@ -182,24 +182,40 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         const std::size_t maxSlice =
             std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
                       std::size_t(m.y + 2) * (m.z + 2)});
-        // + 16: the lane kernels' planes are padded (kernels/light_sweep_lanes.cl).
-        ringBuffer_ =
-            allocate(LightPropagationKernels::kRingSlots * (maxSlice + 16) * sizeof(cl_float4),
-                     "the light slice ring");
-        productBuffer_ = allocate((maxSlice + 16) * sizeof(cl_float4), "the light product slice");
+        const std::size_t slot = maxSlice + LightPropagationKernels::kSlicePadding;
+        ringBuffer_ = allocate(LightPropagationKernels::kRingSlots * slot * sizeof(cl_float4),
+                               "the light slice ring");
+        productBuffer_ = allocate(slot * sizeof(cl_float4), "the light product slice");
         lightDims_ = m;
     }
-    const bool lanes = lightLanes_ && lanesFit_;
+    const int lanes = lightLanes_ && lanesFit_ ? LightPropagationKernels::kCpuLanes : 1;
     auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
         kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes);
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
+    // Light scale 1 on buffers: the taps read the data slice by slice, along x from a y-fastest
+    // copy made once per volume (kernels/light_sweep.cl).
+    const bool sliced = !ctx_->usesImages() && lightDims_ == dims_;
     // Axis blending: the first sweep writes its share of L, the others add theirs.
-    for (std::size_t i = 0; i < plans.size(); ++i)
-        kernels->sweep(plans[i], i > 0, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims,
-                       ringBuffer_, productBuffer_, lightBuffer_);
+    for (std::size_t i = 0; i < plans.size(); ++i) {
+        const cl::Buffer* slices = nullptr;
+        if (sliced && plans[i].axisK != 0) {
+            slices = &volumeBuffer_;
+        } else if (sliced) {
+            if (!transposedBuffer_) {
+                transposedBuffer_ =
+                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float),
+                             "the data volume's y-fastest copy (light sweeps along x)");
+                kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_);
+            }
+            slices = &*transposedBuffer_;
+        }
+        kernels->sweep(plans[i], i > 0, volume, slices, transferBuffer_, clearEnds(table_),
+                       occupancyBuffer_, occupancy_.dims, ringBuffer_, productBuffer_,
+                       lightBuffer_);
+    }
     lightKey_ = key;
     ++lightVersion_;
 }

@@ -34,8 +34,8 @@ public:
     /// transfer function in the ray cast and the light sweep; the image does not change.
     void setEmptySpaceSkipping(bool enabled) { skipEmpty_ = enabled; }
     bool emptySpaceSkipping() const { return skipEmpty_; }
-    /// The lane-packed light sweep on buffer devices (on by default; kernels/light_sweep_lanes.cl).
-    /// Off: light_propagation.cl's one cell per work-item, for comparisons.
+    /// The lane-packed light sweep on buffer devices (on by default; kernels/light_sweep.cl with
+    /// KL_LANES 16). Off: one cell per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneSweep(bool enabled) {
         if (enabled != lightLanes_)
             lightKey_.reset();
@@ -114,7 +114,8 @@ private:
     cl::Buffer shapePacked_;             ///< half or 8-bit g (buffer path)
     cl::Image3D shapeImage_;
     cl::Buffer lightBuffer_, ringBuffer_, productBuffer_; ///< float light (the sweep)
-    cl::Buffer lightPacked_;                              ///< half or 8-bit light (buffer path)
+    std::optional<cl::Buffer> transposedBuffer_; ///< data, y fastest (scale-1 sweeps along x)
+    cl::Buffer lightPacked_;                     ///< half or 8-bit light (buffer path)
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
     std::optional<LightKey> lightKey_;
@@ -125,7 +126,7 @@ private:
     std::map<std::pair<cl_channel_order, cl_channel_type>, bool> imageFormatWorks_;
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
-    std::map<std::tuple<bool, bool, bool>, std::unique_ptr<LightPropagationKernels>>
+    std::map<std::tuple<bool, bool, int>, std::unique_ptr<LightPropagationKernels>>
         lightKernels_; ///< by (rdrs10, skipEmpty, lanes)
     std::map<std::string, std::unique_ptr<RaycastKernel>> raycastKernels_; ///< by build options
     MinMaxGrid minMax_;

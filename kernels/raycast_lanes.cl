@@ -7,6 +7,9 @@
 // Buffers only (images: raycast.cl), volumes of fewer than 2^31 voxels and light values. Options:
 // KL_CUE_GI, KL_CUE_L, KL_CUE_O, KL_ORTHO, KL_SKIP_EMPTY and the stored formats KL_LIGHT_HALF /
 // KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE as raycast.cl (storage.clh's decode, per corner).
+// The ray cast is written for eight lanes (float8) throughout.
+#undef KL_LANES
+#define KL_LANES 8
 #include "lanes.clh"
 #include "shared_types.clh"
 

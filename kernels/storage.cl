@@ -1,4 +1,4 @@
-// Packing the float g and light volumes (written by shape_filter.cl and light_propagation.cl)
+// Packing the float g and light volumes (written by shape_filter.cl and light_sweep.cl)
 // into the stored formats the ray cast samples (docs/model.md "Storage precision"), and the
 // range of g that the 8-bit g encoding spans. One work-item per voxel or cell.
 //   g: count floats; light: count float4 (rgb = L, w unused), x fastest.

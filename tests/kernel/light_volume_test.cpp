@@ -1,4 +1,4 @@
-// light_propagation.cl against the light-volume invariants of M16.
+// light_sweep.cl against the light-volume invariants of M16.
 #include "host/light_volume.h"
 #include "host/renderer.h"
 #include "tests/support/cl_fixture.h"
