@@ -41,7 +41,7 @@ struct RenderOptions {
     std::string tfName;
     double c = 0.3;
     double step = 0.5;
-    double lightScale = 0.5;
+    double lightScale = 1.0;
     double softness = 1.0;
     double chroma = 0.5;
     double beta = 0.5;

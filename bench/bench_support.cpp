@@ -207,7 +207,7 @@ BenchVolume syntheticBlobs(int n) {
 }
 
 RenderParams benchParams(Mode mode, int size) {
-    RenderParams p; // METHOD defaults: step 0.5, light scale 1/2, early termination 1e-3
+    RenderParams p; // defaults: step 0.5, light scale 1, early termination 1e-3
     p.mode = mode;
     p.width = p.height = size;
     p.camera.azimuthDeg = 30.0;

@@ -2,6 +2,7 @@
 // positions with nothing but a trilinear fetch; each stage's rate is reported against it.
 #include "bench/bench_support.h"
 #include "host/cl_error.h"
+#include "host/light_volume.h"
 #include "host/raycast.h"
 
 #include <cmath>
@@ -85,6 +86,81 @@ double geometricSamples(glm::ivec3 dims, glm::dvec3 spacing, const RenderParams&
     return total;
 }
 
+// The light sweep by direction and scale: one row per (scale, direction), the kernel time of a
+// light rebuild (median; forced by setting the same transfer function again), the sweeps it
+// takes (axis blending) and the rate in swept cells per second against the ceiling. Also the
+// single scale-1 sweeps against one Table 1 GI+L+O ray cast (issue 11's target b).
+nlohmann::json sweepRates(Bench& bench, Renderer& renderer, const BenchVolume& bv,
+                          const RenderParams& base, double ceilRate, double rayTable1Ms) {
+    struct Direction {
+        const char* name;
+        glm::dvec3 w;
+    };
+    const Direction directions[] = {{"x", {1, 0.08, -0.05}},       {"y", {0.05, -1, 0.08}},
+                                    {"z", {-0.08, 0.05, -1}},      {"oblique", {0.35, -0.2, -1}},
+                                    {"blend 2", {1, -0.92, 0.15}}, {"blend 3", {-1, -1, -1}}};
+    nlohmann::json rows = nlohmann::json::array();
+    for (double scale : {1.0, 0.5}) {
+        for (const Direction& d : directions) {
+            RenderParams q = base;
+            q.light.scale = scale;
+            q.keyLight.direction = d.w;
+            const auto plans = planSweeps(bv.volume.dims, bv.volume.spacing, q.keyLight, q.light,
+                                          kTransferTableSize);
+            std::string axes;
+            for (const SweepPlan& plan : plans)
+                axes += "xyz"[plan.axisK];
+            std::vector<double> ms;
+            for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                bench.progress(format("%s: light sweep %s, scale %g %d/%d", bv.key.c_str(), d.name,
+                                      scale, i + 1, bench.warmups() + bench.reps()));
+                renderer.setTransferFunction(bv.tf);
+                const double t = timeFrame(renderer, q).stages.light;
+                if (i >= bench.warmups())
+                    ms.push_back(t);
+            }
+            const glm::ivec3 m = lightGridDims(bv.volume.dims, scale);
+            const double cells = double(m.x) * m.y * m.z;
+            const double lightMs = median(ms);
+            const double rate = cells * double(plans.size()) / lightMs * 1e-3;
+            rows.push_back(
+                {{"volume", bv.key},
+                 {"scale", scale},
+                 {"direction", d.name},
+                 {"sweep_axes", axes},
+                 {"sweeps", plans.size()},
+                 {"light_cells", cells},
+                 {"light_ms", lightMs},
+                 {"ms_per_sweep", lightMs / double(plans.size())},
+                 {"swept_mcells_per_s", rate},
+                 {"fraction_of_ceiling", rate / ceilRate},
+                 {"sweep_over_table1_raycast", lightMs / double(plans.size()) / rayTable1Ms}});
+        }
+    }
+    return {{"volume", bv.key},
+            {"ceiling_msamples_per_s", ceilRate},
+            {"table1_raycast_gi_l_o_ms", rayTable1Ms},
+            {"rows", rows}};
+}
+
+void printSweepRates(const nlohmann::json& sweeps) {
+    std::printf("\n== Light sweep by direction (kernel time of one light rebuild; rate = light "
+                "cells x sweeps / time, against the ceiling of the same volume; 'vs ray' = "
+                "time per sweep / one Table 1 GI+L+O ray cast)\n");
+    std::printf("%-22s %6s %-8s %5s %10s %10s %14s %9s %8s\n", "Volume", "scale", "light", "axes",
+                "ms", "ms/sweep", "Mcells/s", "ceiling", "vs ray");
+    for (const auto& v : sweeps)
+        for (const auto& r : v["rows"])
+            std::printf("%-22s %6g %-8s %5s %10.1f %10.1f %14.1f %8.0f%% %8.2f\n",
+                        r["volume"].get<std::string>().c_str(), r["scale"].get<double>(),
+                        r["direction"].get<std::string>().c_str(),
+                        r["sweep_axes"].get<std::string>().c_str(), r["light_ms"].get<double>(),
+                        r["ms_per_sweep"].get<double>(), r["swept_mcells_per_s"].get<double>(),
+                        100.0 * r["fraction_of_ceiling"].get<double>(),
+                        r["sweep_over_table1_raycast"].get<double>());
+    std::fflush(stdout);
+}
+
 } // namespace
 
 nlohmann::json runCeiling(Bench& bench) {
@@ -103,6 +179,7 @@ nlohmann::json runCeiling(Bench& bench) {
                 "is the geometric one\n");
     std::printf("%-22s %12s %12s %10s %16s %16s %16s %16s\n", "Volume", "samples", "kernel count",
                 "ceiling", "ray GI", "ray GI+L+O", "light sweep", "shape");
+    nlohmann::json sweeps = nlohmann::json::array();
     for (const BenchVolume& bv : table1Volumes(bench, false)) {
         const glm::ivec3 dims = bv.volume.dims;
         RenderParams p = benchParams(Mode::GI, size);
@@ -171,6 +248,14 @@ nlohmann::json runCeiling(Bench& bench) {
         }
         const glm::ivec3 m = lightGridDims(dims, p.light.scale);
         const double cells = double(m.x) * m.y * m.z, voxels = double(bv.volume.voxelCount());
+        const double ceilRateHere = samples / ceilingMs * 1e-3;
+        const double rayTable1 = median([&] {
+            std::vector<double> ms;
+            for (int i = 0; i < bench.reps(); ++i)
+                ms.push_back(timeFrame(renderer, benchParams(Mode::GI_L_O, size)).stages.raycast);
+            return ms;
+        }());
+        sweeps.push_back(sweepRates(bench, renderer, bv, p, ceilRateHere, rayTable1));
 
         const double ceilRate = samples / ceilingMs * 1e-3; // million per second
         auto rate = [](double n, double ms) { return n / ms * 1e-3; };
@@ -212,8 +297,10 @@ nlohmann::json runCeiling(Bench& bench) {
                     cell(rShape, rShape / ceilRate).c_str());
         std::fflush(stdout);
     }
-    std::printf("   light sweep: light cells per second (scale 1/2); shape: voxels per second "
-                "(the 27-tap pre-pass, once per volume)\n");
+    std::printf("   light sweep: light cells per second of the Table 1 light (scale %g, %s); "
+                "shape: voxels per second (the 27-tap pre-pass, once per volume)\n",
+                RenderParams{}.light.scale, "axis blending: three sweeps");
+    printSweepRates(sweeps);
     bench.writeCsv("ceiling.csv",
                    {"volume", "image", "samples_host", "samples_kernel", "ceiling_ms",
                     "ceiling_msamples_per_s", "raycast_gi_msamples_per_s",
@@ -221,8 +308,9 @@ nlohmann::json runCeiling(Bench& bench) {
                     "fraction_raycast_gi", "fraction_raycast_gi_l_o", "fraction_light",
                     "fraction_shape"},
                    rows);
-    bench.writeJson("ceiling.json", out);
-    return out;
+    const nlohmann::json result = {{"ceiling", out}, {"sweeps", sweeps}};
+    bench.writeJson("ceiling.json", result);
+    return result;
 }
 
 } // namespace keylight::bench

@@ -91,8 +91,8 @@ nlohmann::json runPopping(Bench& bench) {
     out["sweeps_share"] = {{"one", shares.x}, {"two", shares.y}, {"three", shares.z}};
     out["expected_sweeps"] = shares.x + 2 * shares.y + 3 * shares.z;
     std::printf("\n== Light popping at an axis switch: omega = (cos t, -0.3, sin t), t from %g to "
-                "%g in %g degree steps, light scale 1/2; |dL| per step over all cells\n",
-                from, to, step);
+                "%g in %g degree steps, light scale %g; |dL| per step over all cells\n",
+                from, to, step, RenderParams{}.light.scale);
     std::vector<std::vector<std::string>> rows;
     nlohmann::json results = nlohmann::json::array();
     for (const BenchVolume& bv : volumes) {

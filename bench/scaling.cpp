@@ -104,7 +104,8 @@ nlohmann::json runScaling(Bench& bench) {
     out["volume_sweep"] = addRows(volumePoints, "volume");
     out["image_sweep"] = addRows(imagePoints, "image");
     out["volume_sweep_image"] = format("%dx%d", volumeImage, volumeImage);
-    out["mode"] = "GI+L+O, light scale 1/2, step 0.5, early termination 1e-3";
+    out["mode"] = format("GI+L+O, light scale %g, step 0.5, early termination 1e-3",
+                         RenderParams{}.light.scale);
 
     std::printf("\n== Scaling: GI+L+O; time per stage (ms, median of %d) against voxels (image "
                 "%dx%d) and pixels\n",

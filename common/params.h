@@ -64,7 +64,7 @@ struct KeyLight {
 
 /// Light volume parameters (M10-M15).
 struct LightVolumeParams {
-    double scale = 0.5;    ///< resolution per axis relative to the data (1, 1/2, 1/4)
+    double scale = 1.0;    ///< resolution per axis relative to the data (1, 1/2, 1/4)
     double softness = 1.0; ///< sigma of M13: 1 full 3x3 binomial blur, 0 one tap
     double chroma = 0.5;   ///< chi of M14
     double rdrsBeta = 0.5; ///< beta of M15

@@ -104,11 +104,16 @@ std::optional<Mode> toggleCue(Mode mode, int cue, std::string* reason) {
     return Mode::GI;
 }
 
-RenderParams previewParams(const RenderParams& full) {
+RenderParams previewParams(const RenderParams& full, bool lightMoving) {
     RenderParams p = full;
     p.width = std::max(1, full.width / 2);
     p.height = std::max(1, full.height / 2);
     p.stepScale = full.stepScale * 2.0;
+    // A light drag sweeps on every move: at half the light scale (an eighth of the cells) it
+    // stays fluid; the full light follows when the drag ends. Other drags keep the full light,
+    // which is already swept.
+    if (lightMoving && full.light.scale >= 0.5)
+        p.light.scale = full.light.scale / 2.0;
     return p;
 }
 

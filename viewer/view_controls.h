@@ -41,8 +41,9 @@ glm::dvec3 rotateLightOnGizmo(const Camera& camera, glm::dvec3 direction, glm::d
 /// nullopt (and a reason) for a combination no mode has (no cue at all; O without GI).
 std::optional<Mode> toggleCue(Mode mode, int cue, std::string* reason = nullptr);
 
-/// Preview quality while interacting: half the image size (at least 1), twice the step.
-RenderParams previewParams(const RenderParams& full);
+/// Preview quality while interacting: half the image size (at least 1), twice the step; while
+/// the key light moves also half the light scale (from 1/2 or finer).
+RenderParams previewParams(const RenderParams& full, bool lightMoving = false);
 /// Bilinear upscale (pixel centres aligned, clamp to edge), as the display texture does.
 Image upscale(const Image& image, int width, int height);
 

@@ -350,7 +350,8 @@ private:
 
     void updateRequest() {
         const bool preview = interacting();
-        const RenderParams p = preview ? previewParams(state_.params) : state_.params;
+        const bool lightMoving = drag_ == Drag::Light || drag_ == Drag::Gizmo;
+        const RenderParams p = preview ? previewParams(state_.params, lightMoving) : state_.params;
         const std::string k = paramsKey(p);
         if (k == requestedKey_)
             return;

@@ -24,10 +24,16 @@ std::ostream& operator<<(std::ostream& os, const Counts& c) {
               << "}";
 }
 
+// A slice of the light sweep is light_transmit + light_gather, or one light_step where the
+// lanes fuse them (kernels/light_sweep.cl): each counts as one transmit and one gather.
 Counts counts(ClContext& ctx) {
-    return {ctx.enqueues("shape_filter"),   ctx.enqueues("light_entry"),
-            ctx.enqueues("light_transmit"), ctx.enqueues("light_gather"),
-            ctx.enqueues("raycast"),        ctx.uploads()};
+    const std::uint64_t steps = ctx.enqueues("light_step");
+    return {ctx.enqueues("shape_filter"),
+            ctx.enqueues("light_entry"),
+            ctx.enqueues("light_transmit") + steps,
+            ctx.enqueues("light_gather") + steps,
+            ctx.enqueues("raycast"),
+            ctx.uploads()};
 }
 
 } // namespace
@@ -170,10 +176,14 @@ TEST_CASE("a storage change repacks without recomputing", "[recompute]") {
         }
     };
     auto packs = [&] {
-        return Packs{ctx->enqueues("light_transmit"),  ctx->enqueues("shape_filter"),
-                     ctx->enqueues("shape_range"),     ctx->enqueues("light_pack_half"),
-                     ctx->enqueues("light_pack_byte"), ctx->enqueues("shape_pack_half"),
-                     ctx->enqueues("shape_pack_byte"), ctx->enqueues("raycast")};
+        return Packs{ctx->enqueues("light_transmit") + ctx->enqueues("light_step"),
+                     ctx->enqueues("shape_filter"),
+                     ctx->enqueues("shape_range"),
+                     ctx->enqueues("light_pack_half"),
+                     ctx->enqueues("light_pack_byte"),
+                     ctx->enqueues("shape_pack_half"),
+                     ctx->enqueues("shape_pack_byte"),
+                     ctx->enqueues("raycast")};
     };
     auto expectDelta = [&](const char* what, Packs before, Packs delta) {
         const Packs a = packs();
