@@ -28,6 +28,6 @@ fi
 
 build_dir=${KEYLIGHT_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
-  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer" \
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer;bundle" \
   ${KEYLIGHT_EXTRA_CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$(nproc)"

@@ -2,7 +2,8 @@
 # keylight, from a device bundle made by scripts/device-bundle (docs/gpu.md). Runs bin/keylight
 # with the bundle's libraries first on the library path and, where the NVIDIA OpenCL driver is
 # installed but no ICD file names it (common in CUDA container images), an ICD file of its own.
-# KEYLIGHT_BUNDLE_VERBOSE=1 prints what was decided.
+# KEYLIGHT_BUNDLE_VERBOSE=1 prints what was decided; KEYLIGHT_NVIDIA_OPENCL names the driver
+# library where it is installed somewhere unusual.
 here=$(cd "$(dirname "$0")" && pwd)
 PATH=${PATH:-/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin}
 export PATH
@@ -28,7 +29,7 @@ fi
 # The NVIDIA OpenCL driver without an ICD file.
 if [ -z "${OCL_ICD_VENDORS:-}" ]; then
   nv=
-  for f in $(ldcache libnvidia-opencl.so.1) /usr/lib/x86_64-linux-gnu/libnvidia-opencl.so.1 \
+  for f in ${KEYLIGHT_NVIDIA_OPENCL:-} $(ldcache libnvidia-opencl.so.1) /usr/lib/x86_64-linux-gnu/libnvidia-opencl.so.1 \
            /usr/lib64/libnvidia-opencl.so.1 /usr/local/nvidia/lib64/libnvidia-opencl.so.1 \
            /usr/local/nvidia/lib/libnvidia-opencl.so.1 /usr/lib/nvidia/libnvidia-opencl.so.1 \
            /usr/local/cuda/compat/libnvidia-opencl.so.1 /usr/lib/wsl/lib/libnvidia-opencl.so.1; do
