@@ -12,6 +12,7 @@ packages=(
   opencl-c-headers opencl-clhpp-headers ocl-icd-opencl-dev clinfo
   pocl-opencl-icd                                 # OpenCL on the CPU where there is no GPU
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
+  libpng-dev                                      # the device bundle's PNG stand-in (scripts/device-bundle)
   libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
   xvfb xauth libgl1-mesa-dri                      # headless viewer tests
 )

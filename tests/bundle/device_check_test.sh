@@ -24,6 +24,13 @@ ls "$s/check/selftest-cpu/"*.diff.png > /dev/null 2>&1 || fail "no difference im
 "$src/scripts/device-check" --quick --keylight "$keylight" "$s/check" > "$s/again.log" 2>&1
 [ $? = 1 ] && grep -q "is not empty; pass --force" "$s/again.log" || fail "a non-empty report folder was not refused"
 
+# A failing selftest fails the check, and the report says so.
+printf '#!/bin/sh\n[ "$1" = selftest ] && exit 1\nexec "%s" "$@"\n' "$keylight" > "$s/failing-keylight"
+chmod +x "$s/failing-keylight"
+"$src/scripts/device-check" --quick --keylight "$s/failing-keylight" "$s/failing" > "$s/failing.log" 2>&1
+[ $? = 1 ] || { cat "$s/failing.log"; fail "device-check with a failing selftest did not exit 1"; }
+grep -q "# keylight device check: FAILED" "$s/failing/report.md" || fail "report.md does not say FAILED"
+
 # The peer columns: PoCL's image sampling path against the buffer run above.
 KEYLIGHT_SAMPLING= "$keylight" selftest --quick --sampling image --goldens "$src/reference_images" \
   --datasets "$s/none" --peer "$s/check/selftest-cpu" --out "$s/peer" > "$s/peer.log" 2>&1 ||
