@@ -117,9 +117,12 @@ def main(folder):
 
     dev = report["checked_device"] or {}
     md = [f"# keylight device check: {'passed' if ok else 'FAILED'}", ""]
-    md.append(f"Device checked: **{dev.get('name', '?')}** [{dev.get('platform', '?')}], "
-              f"{dev.get('type', '?')}, driver {dev.get('driver_version', '?')}, "
-              f"{dev.get('sampling', '?')} sampling.")
+    if dev:
+        md.append(f"Device checked: **{dev.get('name', '?')}** [{dev.get('platform', '?')}], "
+                  f"{dev.get('type', '?')}, driver {dev.get('driver_version', '?')}, "
+                  f"{dev.get('sampling', '?')} sampling.")
+    else:
+        md.append("No device was checked: see the steps and devices.txt below.")
     if report["pocl_device"]:
         md.append(f"Also: {report['pocl_device'].get('name')} [{report['pocl_device'].get('platform')}].")
     elif main_kind == "gpu":

@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034
 # Shared by the bundle tests: arguments, a fresh scratch folder, failing and skipping.
 set -uo pipefail
 src=$1

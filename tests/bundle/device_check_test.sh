@@ -32,7 +32,7 @@ chmod +x "$s/failing-keylight"
 grep -q "# keylight device check: FAILED" "$s/failing/report.md" || fail "report.md does not say FAILED"
 
 # The peer columns: PoCL's image sampling path against the buffer run above.
-KEYLIGHT_SAMPLING= "$keylight" selftest --quick --sampling image --goldens "$src/reference_images" \
+KEYLIGHT_SAMPLING='' "$keylight" selftest --quick --sampling image --goldens "$src/reference_images" \
   --datasets "$s/none" --peer "$s/check/selftest-cpu" --out "$s/peer" > "$s/peer.log" 2>&1 ||
   { cat "$s/peer.log"; fail "selftest --peer failed"; }
 "$python" - "$s/peer/selftest.json" <<'PY' || fail "selftest --peer did not compare with the peer"
