@@ -110,8 +110,9 @@ public:
             throw InputError("--out '" + out_.string() +
                              "' is not empty; pass --force to write the selftest into it");
         if (fs::is_directory(f_.goldens, ec) &&
-            fs::weakly_canonical(out_, ec).string().rfind(
-                fs::weakly_canonical(f_.goldens, ec).string(), 0) == 0)
+            (fs::weakly_canonical(out_, ec) / "")
+                    .string()
+                    .rfind((fs::weakly_canonical(f_.goldens, ec) / "").string(), 0) == 0)
             throw InputError("--out '" + out_.string() + "' is inside the goldens folder '" +
                              f_.goldens + "'; goldens change only through scripts/approve_images");
         fs::create_directories(out_, ec);
@@ -235,6 +236,10 @@ private:
         std::string args;
         c.mode = "GI+L+O";
         for (std::size_t i = 0; i < j["args"].size(); ++i) {
+            if (!j["args"][i].is_string())
+                throw InputError("golden sidecar " + sidecar.string() + ": args[" +
+                                 std::to_string(i) + "] is " + j["args"][i].dump() +
+                                 ", expected a string");
             const std::string a = j["args"][i].get<std::string>();
             args += " " + shellQuote(a);
             c.what += (c.what.empty() ? "" : " ") + a;

@@ -36,7 +36,7 @@ def psnr(v):
     return "inf" if v >= 999.0 else f"{v:.1f}"
 
 
-def num(v, spec=".3g"):
+def num(v, spec=".4g"):
     return "-" if v is None else format(v, spec)
 
 

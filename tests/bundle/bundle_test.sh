@@ -40,6 +40,12 @@ for pair in "$keylight diff $s/bundle.png $s/build.png" "run diff $s/build.png $
   $pair > "$s/diff.json" 2>&1 || { cat "$s/diff.json"; fail "$pair failed"; }
   grep -q '"max_abs": 0.0,' "$s/diff.json" || { cat "$s/diff.json"; fail "$pair: images differ"; }
 done
+# selftest from the bundle: its child renders inherit the bundle's environment.
+mkdir -p "$s/goldens" "$s/none"
+cp "$src/reference_images/scene_local".{json,pfm} "$s/goldens/"
+run selftest --goldens "$s/goldens" --datasets "$s/none" --out "$s/selftest" > "$s/selftest.log" 2>&1 ||
+  { cat "$s/selftest.log" "$s/selftest/selftest.log"; fail "bundle: selftest failed"; }
+grep -q '"ok": true' "$s/selftest/selftest.json" || fail "bundle: selftest.json does not say ok"
 [ "$datasets" = bucky ] && { run render "$b/datasets/bucky/bucky.nhdr" --size 32x32 -o "$s/bucky.png" 2> /dev/null ||
   fail "bundle: the gzip NRRD copy of bucky does not render"; }
 

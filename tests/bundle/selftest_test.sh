@@ -41,4 +41,7 @@ grep -q "FAIL" "$s/out/selftest.md" || fail "selftest.md does not show the failu
 [ $? = 1 ] && grep -q "is not empty; pass --force" "$s/refuse.log" || { cat "$s/refuse.log"; fail "a non-empty --out was not refused"; }
 "$keylight" selftest --goldens "$g" --peer "$s/missing" --out "$s/out2" > "$s/peer.log" 2>&1
 [ $? = 1 ] && grep -q "\-\-peer '$s/missing': folder not found" "$s/peer.log" || { cat "$s/peer.log"; fail "a missing --peer was not refused"; }
+"$keylight" selftest --goldens "$g" --out "$g/out" > "$s/inside.log" 2>&1
+[ $? = 1 ] && grep -q "is inside the goldens folder" "$s/inside.log" || { cat "$s/inside.log"; fail "--out inside the goldens was not refused"; }
+[ ! -e "$g/out" ] || fail "selftest wrote into the goldens folder"
 echo "selftest: fails on an altered golden, refuses bad --out and --peer"
