@@ -50,7 +50,7 @@ grep -q '"ok": true' "$s/selftest/selftest.json" || fail "bundle: selftest.json 
   fail "bundle: the gzip NRRD copy of bucky does not render"; }
 
 # An NVIDIA driver library that no ICD file names: the launcher writes one of its own.
-pocl_lib=$(ldconfig -p | awk '$1 ~ /^libpocl\.so/ {print $NF; exit}')
+pocl_lib=$({ ldconfig -p 2>/dev/null || /sbin/ldconfig -p; } | awk '$1 ~ /^libpocl\.so/ {print $NF; exit}')
 [ -n "$pocl_lib" ] || fail "no PoCL library to stand in for the NVIDIA driver"
 ln -s "$pocl_lib" "$s/libnvidia-opencl.so.1"
 env -i KEYLIGHT_NVIDIA_OPENCL="$s/libnvidia-opencl.so.1" KEYLIGHT_BUNDLE_VERBOSE=1 "$b/keylight" devices > "$s/nv.txt" 2>&1 ||
