@@ -90,7 +90,7 @@ Volume loadVolume(const RenderOptions& o) {
                 throw InputError("--dims '" + o.dims + "': expected three positive integers X,Y,Z");
         auto type = parseVoxelType(o.type);
         if (!type)
-            throw InputError("--type '" + o.type + "': expected uint8, uint16, int16 or float32");
+            throw InputError("--type '" + o.type + "': expected one of " + voxelTypeList());
         const glm::dvec3 s = parseVec3("--spacing", o.spacing);
         if (!(s.x > 0 && s.y > 0 && s.z > 0))
             throw InputError("--spacing '" + o.spacing + "': expected three positive numbers");
@@ -106,11 +106,17 @@ Volume loadVolume(const RenderOptions& o) {
             throw InputError("--window '" + o.window + "': expected LO,HI with LO < HI");
     }
     Volume volume = normalize(raw, window);
-    std::fprintf(
-        stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
-        o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z, voxelTypeName(raw.type),
-        volume.spacing.x, volume.spacing.y, volume.spacing.z, volume.windowLo, volume.windowHi,
-        raw.type == VoxelType::UInt8 || window ? "" : " (data min..max; set with --window)");
+    std::fprintf(stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
+                 o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z,
+                 voxelTypeName(raw.type), volume.spacing.x, volume.spacing.y, volume.spacing.z,
+                 volume.windowLo, volume.windowHi,
+                 volume.windowFromData ? " (data min..max; set with --window)" : "");
+    if (!raw.space.empty()) {
+        const glm::dvec3 lo = raw.origin - 0.5 * raw.spacing;
+        const glm::dvec3 hi = lo + glm::dvec3(raw.dims) * raw.spacing;
+        std::fprintf(stderr, "keylight: %s: world (%s) box [%g, %g] x [%g, %g] x [%g, %g]\n",
+                     o.volume.c_str(), raw.space.c_str(), lo.x, hi.x, lo.y, hi.y, lo.z, hi.z);
+    }
     return volume;
 }
 
@@ -444,7 +450,8 @@ void addRenderCommand(CLI::App& app) {
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255, "
                     "else the data's min,max)");
     cmd->add_option("--dims", o->dims, "Raw file dimensions X,Y,Z");
-    cmd->add_option("--type", o->type, "Raw voxel type: uint8, uint16, int16, float32");
+    cmd->add_option("--type", o->type,
+                    "Raw voxel type: int8, uint8, int16, uint16, int32, uint32, float32, float64");
     cmd->add_option("--spacing", o->spacing, "Raw voxel spacing X,Y,Z")->capture_default_str();
     cmd->add_flag("--big-endian", o->bigEndian, "Raw file is big-endian");
     cmd->add_option("--scene-size", o->sceneSize, "Built-in scene resolution per axis")

@@ -1,5 +1,6 @@
 # File readers, parameter structs and the transfer-function table: the only code the OpenCL
 # renderer and the reference renderer share.
+find_package(BZip2 REQUIRED) # bzip2-encoded NRRD
 add_library(keylight_common STATIC
   volume.cpp
   volume_io.cpp
@@ -12,4 +13,4 @@ add_library(keylight_common STATIC
 target_include_directories(keylight_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(keylight_common
   PUBLIC glm::glm
-  PRIVATE keylight_flags nlohmann_json::nlohmann_json ZLIB::ZLIB opencv_core opencv_imgcodecs)
+  PRIVATE keylight_flags nlohmann_json::nlohmann_json ZLIB::ZLIB BZip2::BZip2 opencv_core opencv_imgcodecs)

@@ -8,39 +8,59 @@
 #include <filesystem>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace keylight {
 
 std::size_t voxelSize(VoxelType type) {
     switch (type) {
+    case VoxelType::Int8:
     case VoxelType::UInt8:
         return 1;
+    case VoxelType::Int16:
     case VoxelType::UInt16:
         return 2;
-    case VoxelType::Int16:
-        return 2;
+    case VoxelType::Int32:
+    case VoxelType::UInt32:
     case VoxelType::Float32:
         return 4;
+    case VoxelType::Float64:
+        return 8;
     }
     return 1;
 }
 
 const char* voxelTypeName(VoxelType type) {
     switch (type) {
+    case VoxelType::Int8:
+        return "int8";
     case VoxelType::UInt8:
         return "uint8";
-    case VoxelType::UInt16:
-        return "uint16";
     case VoxelType::Int16:
         return "int16";
+    case VoxelType::UInt16:
+        return "uint16";
+    case VoxelType::Int32:
+        return "int32";
+    case VoxelType::UInt32:
+        return "uint32";
     case VoxelType::Float32:
         return "float32";
+    case VoxelType::Float64:
+        return "float64";
     }
     return "?";
 }
 
+std::string voxelTypeList() {
+    std::string list;
+    for (VoxelType t : kVoxelTypes)
+        list += (list.empty() ? "" : ", ") + std::string(voxelTypeName(t));
+    return list;
+}
+
 std::optional<VoxelType> parseVoxelType(const std::string& name) {
-    for (VoxelType t : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32})
+    for (VoxelType t : kVoxelTypes)
         if (name == voxelTypeName(t))
             return t;
     return std::nullopt;
@@ -55,6 +75,29 @@ template <typename T> T load(const std::uint8_t* p) {
     return v;
 }
 
+// Calls f with a null pointer of the C++ type that holds `type`, so one template serves all eight.
+template <typename F> decltype(auto) withType(VoxelType type, F&& f) {
+    switch (type) {
+    case VoxelType::Int8:
+        return f(static_cast<std::int8_t*>(nullptr));
+    case VoxelType::UInt8:
+        return f(static_cast<std::uint8_t*>(nullptr));
+    case VoxelType::Int16:
+        return f(static_cast<std::int16_t*>(nullptr));
+    case VoxelType::UInt16:
+        return f(static_cast<std::uint16_t*>(nullptr));
+    case VoxelType::Int32:
+        return f(static_cast<std::int32_t*>(nullptr));
+    case VoxelType::UInt32:
+        return f(static_cast<std::uint32_t*>(nullptr));
+    case VoxelType::Float32:
+        return f(static_cast<float*>(nullptr));
+    case VoxelType::Float64:
+        return f(static_cast<double*>(nullptr));
+    }
+    return f(static_cast<std::uint8_t*>(nullptr));
+}
+
 template <typename T> void minMax(const std::uint8_t* p, std::size_t n, double& lo, double& hi) {
     T mn = load<T>(p), mx = mn;
     for (std::size_t i = 1; i < n; ++i) {
@@ -66,6 +109,20 @@ template <typename T> void minMax(const std::uint8_t* p, std::size_t n, double& 
     hi = double(mx);
 }
 
+// A mask or label map: between 2 and kFewValues distinct values. (One value is a constant volume,
+// which /255 renders as faithfully as anything.)
+bool fewValuesUInt8(const std::vector<std::uint8_t>& bytes) {
+    bool seen[256] = {};
+    int distinct = 0;
+    for (std::uint8_t b : bytes)
+        if (!seen[b]) {
+            seen[b] = true;
+            if (++distinct > kFewValues)
+                return false;
+        }
+    return distinct >= 2;
+}
+
 std::string describe(const RawVolume& raw) {
     return raw.source.empty() ? std::string("<volume in memory>") : raw.source;
 }
@@ -74,17 +131,8 @@ std::string describe(const RawVolume& raw) {
 
 double RawVolume::value(std::size_t i) const {
     const std::uint8_t* p = bytes.data() + i * voxelSize(type);
-    switch (type) {
-    case VoxelType::UInt8:
-        return double(*p);
-    case VoxelType::UInt16:
-        return double(load<std::uint16_t>(p));
-    case VoxelType::Int16:
-        return double(load<std::int16_t>(p));
-    case VoxelType::Float32:
-        return double(load<float>(p));
-    }
-    return 0.0;
+    return withType(type,
+                    [p](auto* t) { return double(load<std::remove_pointer_t<decltype(t)>>(p)); });
 }
 
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
@@ -95,9 +143,9 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
                        std::to_string(n) + " voxels of " + voxelTypeName(raw.type));
 
     // M2: a NaN would poison every ray that touches it; name the voxel so the user can find it.
-    if (raw.type == VoxelType::Float32) {
+    if (raw.type == VoxelType::Float32 || raw.type == VoxelType::Float64) {
         for (std::size_t i = 0; i < n; ++i) {
-            const float v = load<float>(raw.bytes.data() + i * 4);
+            const double v = raw.value(i);
             if (!std::isfinite(v)) {
                 const std::size_t nx = std::size_t(raw.dims.x), ny = std::size_t(raw.dims.y);
                 std::ostringstream msg;
@@ -110,6 +158,7 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     }
 
     double lo = 0.0, hi = 255.0;
+    bool fromData = false;
     if (window) {
         lo = window->x;
         hi = window->y;
@@ -119,21 +168,11 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
                 << "] is invalid; expected finite lo < hi";
             throw InputError(msg.str());
         }
-    } else if (raw.type != VoxelType::UInt8) {
-        const std::uint8_t* p = raw.bytes.data();
-        switch (raw.type) {
-        case VoxelType::UInt16:
-            minMax<std::uint16_t>(p, n, lo, hi);
-            break;
-        case VoxelType::Int16:
-            minMax<std::int16_t>(p, n, lo, hi);
-            break;
-        case VoxelType::Float32:
-            minMax<float>(p, n, lo, hi);
-            break;
-        case VoxelType::UInt8:
-            break;
-        }
+    } else if (raw.type != VoxelType::UInt8 || fewValuesUInt8(raw.bytes)) {
+        withType(raw.type, [&](auto* t) {
+            minMax<std::remove_pointer_t<decltype(t)>>(raw.bytes.data(), n, lo, hi);
+        });
+        fromData = true;
         // A constant volume has no range to stretch: every voxel equals lo and maps to f = 0.
         // Widening hi keeps the window valid for the transfer-function mapping (x - lo)/(hi - lo).
         if (!(lo < hi))
@@ -145,13 +184,23 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     vol.spacing = raw.spacing;
     vol.windowLo = lo;
     vol.windowHi = hi;
+    vol.windowFromData = fromData;
     vol.name = raw.source.empty() ? std::string("volume")
                                   : std::filesystem::path(raw.source).filename().string();
     vol.f.resize(n);
     // Divide rather than multiply by a reciprocal, so uint8 gives exactly v/255 (M2).
-    const double range = hi - lo;
-    for (std::size_t i = 0; i < n; ++i)
-        vol.f[i] = float(std::clamp((raw.value(i) - lo) / range, 0.0, 1.0));
+    // A float64 window as wide as [-DBL_MAX, DBL_MAX] overflows hi - lo; halving every term keeps
+    // the quotient exact (a power of two) and finite.
+    const double scale = std::isfinite(hi - lo) ? 1.0 : 0.5;
+    const double lo2 = lo * scale, range = hi * scale - lo * scale;
+    withType(raw.type, [&](auto* t) {
+        using T = std::remove_pointer_t<decltype(t)>;
+        const std::uint8_t* p = raw.bytes.data();
+        for (std::size_t i = 0; i < n; ++i) {
+            const double v = double(load<T>(p + i * sizeof(T))) * scale;
+            vol.f[i] = float(std::clamp((v - lo2) / range, 0.0, 1.0));
+        }
+    });
     return vol;
 }
 

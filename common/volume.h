@@ -10,12 +10,21 @@
 
 namespace keylight {
 
-enum class VoxelType { UInt8, UInt16, Int16, Float32 };
+/// The scalar types the readers accept. Every one is normalized to float f (M2) before it reaches
+/// a renderer, so the device never sees the stored type.
+enum class VoxelType { UInt8, UInt16, Int16, Float32, Int8, Int32, UInt32, Float64 };
+
+/// Every voxel type, in the order the messages list them.
+inline constexpr VoxelType kVoxelTypes[] = {
+    VoxelType::Int8,  VoxelType::UInt8,  VoxelType::Int16,   VoxelType::UInt16,
+    VoxelType::Int32, VoxelType::UInt32, VoxelType::Float32, VoxelType::Float64};
 
 /// Size of one voxel of the type in bytes.
 std::size_t voxelSize(VoxelType type);
-/// "uint8", "uint16", "int16", "float32".
+/// "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64".
 const char* voxelTypeName(VoxelType type);
+/// The names above joined by ", " (for messages).
+std::string voxelTypeList();
 /// Parses the names above; nullopt for anything else.
 std::optional<VoxelType> parseVoxelType(const std::string& name);
 
@@ -26,6 +35,12 @@ struct RawVolume {
     VoxelType type = VoxelType::UInt8;
     std::vector<std::uint8_t> bytes; ///< dims.x*dims.y*dims.z*voxelSize(type) bytes
     std::string source;              ///< file it came from, for messages
+    /// World position of the centre of voxel (0, 0, 0) after the reader reordered the voxels so
+    /// that index axis k runs along +world axis k (docs/model.md "World space").
+    glm::dvec3 origin{0.0};
+    /// The world frame the header named ("LPS" after converting RAS/LAS, or the file's own
+    /// "scanner-xyz" frame), empty when the header gave no orientation.
+    std::string space;
 
     std::size_t voxelCount() const {
         return std::size_t(dims.x) * std::size_t(dims.y) * std::size_t(dims.z);
@@ -39,8 +54,9 @@ struct Volume {
     glm::ivec3 dims{0};
     glm::dvec3 spacing{1.0};
     std::vector<float> f;
-    double windowLo = 0.0; ///< raw value that maps to f = 0
-    double windowHi = 1.0; ///< raw value that maps to f = 1
+    double windowLo = 0.0;       ///< raw value that maps to f = 0
+    double windowHi = 1.0;       ///< raw value that maps to f = 1
+    bool windowFromData = false; ///< the window is the data's own min..max (M2, not a --window)
     std::string name;
 
     std::size_t voxelCount() const {
@@ -58,7 +74,11 @@ struct Volume {
 };
 
 /// M2: uint8 / 255; other types through [lo, hi] (default: the data's min and max), clamped.
-/// Throws InputError naming the first NaN/Inf voxel.
+/// uint8 data with at most kFewValues distinct values (a mask or label map) also gets its min..max,
+/// so a 0/1 mask is not rendered as f in {0, 1/255}. Arithmetic is in double; f is stored as
+/// float, so any type keeps 24 bits of the window's range. Throws InputError naming the first
+/// NaN/Inf voxel.
+inline constexpr int kFewValues = 16;
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
 
 /// A volume made in memory from a function, for tests and the built-in scene.

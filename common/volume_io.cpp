@@ -4,6 +4,7 @@
 #include "common/text.h"
 
 #include <algorithm>
+#include <bzlib.h>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -12,10 +13,14 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
 #include <sstream>
+#include <tuple>
+#include <type_traits>
 #include <zlib.h>
 
 namespace keylight {
@@ -234,86 +239,165 @@ std::string sizeMismatch(std::uint64_t expected, std::uint64_t actual, const fs:
 }
 
 // ---------------------------------------------------------------------------------------------
-// zlib. gzip is NRRD's wrapper; MetaImage stores a bare zlib stream.
+// Compressed data: gzip and bzip2 (NRRD), zlib (MetaImage).
+
+enum class Codec { Gzip, Zlib, Bzip2 };
+
+const char* codecName(Codec c) {
+    switch (c) {
+    case Codec::Gzip:
+        return "gzip";
+    case Codec::Zlib:
+        return "zlib";
+    case Codec::Bzip2:
+        return "bzip2";
+    }
+    return "?";
+}
+
+// Keeps the decoded bytes [skip, skip + expected), or with skip -1 (NRRD: the data is the last
+// `expected` bytes) a ring of the last `expected` bytes. The buffer grows as data arrives, so a
+// few corrupt bytes that claim gigabytes fail as truncated instead of first allocating the claim.
+class ByteWindow {
+public:
+    ByteWindow(long long skip, std::uint64_t expected, const fs::path& header, std::string where)
+        : skip_(skip), expected_(expected), header_(header), where_(std::move(where)) {}
+
+    void put(const std::uint8_t* p, std::size_t n) {
+        try {
+            if (skip_ < 0)
+                putTail(p, n);
+            else
+                putRange(p, n);
+        } catch (const std::bad_alloc&) {
+            fail(header_, "cannot allocate " + std::to_string(expected_) + " bytes for the data");
+        }
+        produced_ += n;
+    }
+
+    std::uint64_t produced() const { return produced_; }
+
+    std::vector<std::uint8_t> take() {
+        const std::uint64_t total = skip_ < 0 ? expected_ : std::uint64_t(skip_) + expected_;
+        if (produced_ < total)
+            fail(header_, "data is truncated: expected " + std::to_string(total) +
+                              " bytes (sizes x voxel size" + (skip_ > 0 ? " + byte skip" : "") +
+                              "), " + where_ + " holds " + std::to_string(produced_));
+        if (skip_ < 0)
+            std::rotate(out_.begin(), out_.begin() + std::ptrdiff_t(ring_), out_.end());
+        return std::move(out_);
+    }
+
+private:
+    void putRange(const std::uint8_t* p, std::size_t n) {
+        const std::uint64_t begin = std::uint64_t(skip_), end = begin + expected_;
+        const std::uint64_t from = std::max(produced_, begin);
+        const std::uint64_t to = std::min<std::uint64_t>(produced_ + n, end);
+        if (from < to)
+            out_.insert(out_.end(), p + (from - produced_), p + (to - produced_));
+        if (produced_ + n > end)
+            fail(header_, "data is oversized: " + where_ + " holds more than the expected " +
+                              std::to_string(end) + " bytes (sizes x voxel size" +
+                              (skip_ > 0 ? " + byte skip" : "") + ")");
+    }
+    void putTail(const std::uint8_t* p, std::size_t n) {
+        if (out_.size() < expected_) {
+            const std::size_t k = std::size_t(std::min<std::uint64_t>(n, expected_ - out_.size()));
+            out_.insert(out_.end(), p, p + k);
+            p += k;
+            n -= k;
+        }
+        while (n > 0) {
+            const std::size_t k = std::size_t(std::min<std::uint64_t>(n, expected_ - ring_));
+            std::memcpy(out_.data() + ring_, p, k);
+            ring_ = (ring_ + k) % expected_;
+            p += k;
+            n -= k;
+        }
+    }
+
+    long long skip_;
+    std::uint64_t expected_;
+    const fs::path& header_;
+    std::string where_;
+    std::vector<std::uint8_t> out_;
+    std::uint64_t produced_ = 0;
+    std::uint64_t ring_ = 0; // with skip -1: where the oldest kept byte is
+};
 
 struct InflateGuard {
     z_stream* zs;
     ~InflateGuard() { inflateEnd(zs); }
 };
+struct Bz2Guard {
+    bz_stream* bs;
+    ~Bz2Guard() { BZ2_bzDecompressEnd(bs); }
+};
 
-// Inflates `in`, drops the first `skip` output bytes and returns exactly `expected` more; more or
-// less output than that is an error, since a wrong size means a wrong header.
-std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool gzip,
-                                       std::uint64_t skip, std::uint64_t expected,
-                                       const fs::path& header, const fs::path& data) {
+// Decodes one compressed stream from `in` into `window`; returns the compressed bytes it used
+// (the stream may end before `in` does). A corrupt or early-ending stream is an InputError.
+std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, ByteWindow& window,
+                           const fs::path& header, const fs::path& data) {
+    const std::string kind = codecName(codec);
+    std::vector<std::uint8_t> scratch(1 << 18);
+    constexpr std::uint64_t kChunk = 1u << 30; // avail_in is 32-bit
+    std::uint64_t fed = 0;
+    const auto corrupt = [&](const std::string& why) {
+        fail(header, "corrupt " + kind + " stream in " + data.string() + ": " + why);
+    };
+    const auto early = [&] {
+        fail(header, "corrupt " + kind + " stream in " + data.string() +
+                         ": it ends early (truncated) after " + std::to_string(window.produced()) +
+                         " decoded bytes");
+    };
+    if (codec == Codec::Bzip2) {
+        bz_stream bs{};
+        if (BZ2_bzDecompressInit(&bs, 0, 0) != BZ_OK)
+            throw Error("libbz2 BZ2_bzDecompressInit failed");
+        Bz2Guard guard{&bs};
+        for (;;) {
+            if (bs.avail_in == 0 && fed < in.size()) {
+                bs.next_in = const_cast<char*>(reinterpret_cast<const char*>(in.data() + fed));
+                bs.avail_in = unsigned(std::min<std::uint64_t>(in.size() - fed, kChunk));
+                fed += bs.avail_in;
+            }
+            bs.next_out = reinterpret_cast<char*>(scratch.data());
+            bs.avail_out = unsigned(scratch.size());
+            const int rc = BZ2_bzDecompress(&bs);
+            const std::size_t got = scratch.size() - bs.avail_out;
+            window.put(scratch.data(), got);
+            if (rc == BZ_STREAM_END)
+                return (std::uint64_t(bs.total_in_hi32) << 32) | bs.total_in_lo32;
+            if (rc == BZ_DATA_ERROR_MAGIC)
+                corrupt("not bzip2 data (bad magic)");
+            if (rc != BZ_OK)
+                corrupt("libbz2 error " + std::to_string(rc));
+            if (got == 0 && bs.avail_in == 0 && fed >= in.size())
+                early();
+        }
+    }
     z_stream zs{};
-    if (inflateInit2(&zs, gzip ? 16 + MAX_WBITS : MAX_WBITS) != Z_OK)
+    // 32 + MAX_WBITS: gzip or zlib, told by its header (some writers mix the two up).
+    if (inflateInit2(&zs, 32 + MAX_WBITS) != Z_OK)
         throw Error("zlib inflateInit2 failed");
     InflateGuard guard{&zs};
-
-    // The header's sizes are only a claim until the stream delivers the bytes: the buffer grows as
-    // data arrives (doubling, at most to `expected`), so a few corrupt bytes that claim gigabytes
-    // fail as truncated instead of first allocating and zero-filling the claimed size.
-    std::vector<std::uint8_t> out;
-    const auto grow = [&](std::uint64_t need) {
-        if (need <= out.size())
-            return;
-        const std::uint64_t doubled = std::max<std::uint64_t>(2 * out.size(), 1u << 24);
-        try {
-            out.resize(std::size_t(std::max(need, std::min(doubled, expected))));
-        } catch (const std::bad_alloc&) {
-            fail(header, "cannot allocate " + std::to_string(expected) + " bytes for the data");
-        }
-    };
-    std::vector<std::uint8_t> scratch(1 << 16);
-    const char* kind = gzip ? "gzip" : "zlib";
-    const std::uint64_t total = skip + expected;
-    std::uint64_t produced = 0, consumed = 0;
-    constexpr std::uint64_t kChunk = 1u << 30; // avail_in/avail_out are 32-bit
     for (;;) {
-        if (zs.avail_in == 0 && consumed < in.size()) {
-            zs.next_in = const_cast<Bytef*>(in.data() + consumed);
-            zs.avail_in = uInt(std::min<std::uint64_t>(in.size() - consumed, kChunk));
-            consumed += zs.avail_in;
+        if (zs.avail_in == 0 && fed < in.size()) {
+            zs.next_in = const_cast<Bytef*>(in.data() + fed);
+            zs.avail_in = uInt(std::min<std::uint64_t>(in.size() - fed, kChunk));
+            fed += zs.avail_in;
         }
-        std::uint8_t* dst;
-        std::uint64_t room;
-        if (produced < skip) {
-            dst = scratch.data();
-            room = std::min<std::uint64_t>(skip - produced, scratch.size());
-        } else if (produced < total) {
-            grow(produced - skip + 1);
-            dst = out.data() + (produced - skip);
-            room = std::min<std::uint64_t>(out.size() - (produced - skip), kChunk);
-        } else {
-            dst = scratch.data(); // anything written here is surplus data
-            room = scratch.size();
-        }
-        zs.next_out = dst;
-        zs.avail_out = uInt(room);
+        zs.next_out = scratch.data();
+        zs.avail_out = uInt(scratch.size());
         const int rc = inflate(&zs, Z_NO_FLUSH);
-        produced += room - zs.avail_out;
-        if (produced > total)
-            fail(header, std::string("data is oversized: the ") + kind + " stream in " +
-                             data.string() + " holds more than the expected " +
-                             std::to_string(total) + " bytes (sizes x voxel size)");
+        window.put(scratch.data(), scratch.size() - zs.avail_out);
         if (rc == Z_STREAM_END)
-            break;
+            return std::uint64_t(zs.total_in);
         if (rc == Z_NEED_DICT || rc == Z_DATA_ERROR || rc == Z_MEM_ERROR || rc == Z_STREAM_ERROR)
-            fail(header, std::string("corrupt ") + kind + " stream in " + data.string() + ": " +
-                             (zs.msg ? zs.msg : "zlib error " + std::to_string(rc)));
-        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && consumed >= in.size())
-            fail(header, std::string("corrupt ") + kind + " stream in " + data.string() +
-                             ": it ends early (truncated) after " + std::to_string(produced) +
-                             " of " + std::to_string(total) + " expected bytes");
+            corrupt(zs.msg ? zs.msg : "zlib error " + std::to_string(rc));
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && fed >= in.size())
+            early();
     }
-    if (produced < total)
-        fail(header, "data is truncated: expected " + std::to_string(total) +
-                         " bytes (sizes x voxel size), the " + kind + " stream in " +
-                         data.string() + " holds " + std::to_string(produced));
-    KEYLIGHT_CHECK(out.size() == expected, "inflated " + std::to_string(out.size()) +
-                                               " bytes, expected " + std::to_string(expected));
-    return out;
 }
 
 std::vector<std::uint8_t> deflateBytes(const std::vector<std::uint8_t>& in, bool gzip) {
@@ -376,27 +460,346 @@ fs::path besideHeader(const fs::path& header, const std::string& name) {
     return p.is_absolute() ? p : header.parent_path() / p;
 }
 
+// Text data (NRRD ascii): numbers separated by white space or commas, stored in native order.
+template <typename T>
+void storeText(const fs::path& header, const fs::path& data, const std::string& tok,
+               std::uint64_t index, std::uint8_t* dst) {
+    const auto bad = [&](const std::string& why) {
+        fail(header, "value " + std::to_string(index + 1) + " ('" + tok.substr(0, 40) + "') in " +
+                         data.string() + " " + why);
+    };
+    T v{};
+    if constexpr (std::is_integral_v<T>) {
+        long long i;
+        double d;
+        if (parseInt(tok, i)) {
+        } else if (parseDouble(tok, d) && std::isfinite(d) && d == std::floor(d) &&
+                   std::fabs(d) < 9.2e18) {
+            i = (long long)d;
+        } else {
+            bad("is not an integer");
+        }
+        if (i < (long long)std::numeric_limits<T>::min() ||
+            i > (long long)std::numeric_limits<T>::max())
+            bad("is out of the range of the file's type");
+        v = T(i);
+    } else {
+        double d;
+        if (!parseDouble(tok, d))
+            bad("is not a number");
+        if (std::is_same_v<T, float> && std::isfinite(d) &&
+            std::fabs(d) > double(std::numeric_limits<float>::max()))
+            bad("is out of the range of float");
+        v = T(d);
+    }
+    std::memcpy(dst, &v, sizeof(T));
+}
+
+std::vector<std::uint8_t> parseAscii(const std::vector<std::uint8_t>& text, VoxelType type,
+                                     std::uint64_t expected, const fs::path& header,
+                                     const fs::path& data) {
+    const std::size_t width = voxelSize(type);
+    const std::uint64_t count = expected / width;
+    std::vector<std::uint8_t> out;
+    out.reserve(std::size_t(std::min<std::uint64_t>(expected, text.size() * width)));
+    std::uint64_t n = 0;
+    std::size_t i = 0;
+    std::string tok;
+    const auto sep = [](unsigned char c) { return std::isspace(c) || c == ','; };
+    while (i < text.size()) {
+        while (i < text.size() && sep(text[i]))
+            ++i;
+        if (i == text.size())
+            break;
+        const std::size_t b = i;
+        while (i < text.size() && !sep(text[i]))
+            ++i;
+        if (n == count)
+            fail(header, "data is oversized: " + data.string() + " holds more than the expected " +
+                             std::to_string(count) + " values (sizes)");
+        tok.assign(reinterpret_cast<const char*>(text.data() + b), i - b);
+        out.resize(out.size() + width);
+        switch (type) {
+        case VoxelType::Int8:
+            storeText<std::int8_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::UInt8:
+            storeText<std::uint8_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::Int16:
+            storeText<std::int16_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::UInt16:
+            storeText<std::uint16_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::Int32:
+            storeText<std::int32_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::UInt32:
+            storeText<std::uint32_t>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::Float32:
+            storeText<float>(header, data, tok, n, out.data() + n * width);
+            break;
+        case VoxelType::Float64:
+            storeText<double>(header, data, tok, n, out.data() + n * width);
+            break;
+        }
+        ++n;
+    }
+    if (n < count)
+        fail(header, "data is truncated: expected " + std::to_string(count) +
+                         " values (sizes), found " + std::to_string(n) + " in " + data.string());
+    return out;
+}
+
+// NRRD hex: two hex digits per byte, white space anywhere.
+std::vector<std::uint8_t> parseHex(const std::vector<std::uint8_t>& text, std::uint64_t expected,
+                                   const fs::path& header, const fs::path& data) {
+    std::vector<std::uint8_t> out;
+    int half = -1;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const unsigned char c = text[i];
+        if (std::isspace(c))
+            continue;
+        int v;
+        if (c >= '0' && c <= '9')
+            v = c - '0';
+        else if (c >= 'a' && c <= 'f')
+            v = c - 'a' + 10;
+        else if (c >= 'A' && c <= 'F')
+            v = c - 'A' + 10;
+        else
+            fail(header, "byte " + std::to_string(i) + " of " + data.string() +
+                             " is not a hex digit; hex encoding holds 0-9, a-f and white space");
+        if (half < 0) {
+            half = v;
+            continue;
+        }
+        if (out.size() == expected)
+            fail(header, "data is oversized: " + data.string() + " holds more than the expected " +
+                             std::to_string(expected) + " bytes (sizes x voxel size)");
+        out.push_back(std::uint8_t(half * 16 + v));
+        half = -1;
+    }
+    if (out.size() < expected)
+        fail(header, "data is truncated: expected " + std::to_string(expected) +
+                         " bytes (sizes x voxel size), found " + std::to_string(out.size()) +
+                         " in " + data.string());
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Multi-file data: NRRD "data file: FORMAT MIN MAX STEP [SUBDIM]" and MetaImage
+// "ElementDataFile = FORMAT MIN MAX STEP"; the format holds one %d (optionally %0Nd or %Nd).
+
+std::vector<std::string> expandPattern(const fs::path& header, const std::string& field,
+                                       const std::string& format, long long min, long long max,
+                                       long long step) {
+    const auto bad = [&](const std::string& why) {
+        fail(header, field + " '" + format + " " + std::to_string(min) + " " + std::to_string(max) +
+                         " " + std::to_string(step) + "': " + why);
+    };
+    std::string before, after;
+    bool zero = false, found = false;
+    int width = 0;
+    for (std::size_t i = 0; i < format.size(); ++i) {
+        std::string& part = found ? after : before;
+        if (format[i] != '%') {
+            part += format[i];
+            continue;
+        }
+        if (i + 1 < format.size() && format[i + 1] == '%') {
+            part += '%';
+            ++i;
+            continue;
+        }
+        if (found)
+            bad("the file name format holds more than one %d");
+        std::size_t j = i + 1;
+        if (j < format.size() && format[j] == '0') {
+            zero = true;
+            ++j;
+        }
+        while (j < format.size() && std::isdigit(static_cast<unsigned char>(format[j])) &&
+               width < 100)
+            width = width * 10 + (format[j++] - '0');
+        if (j >= format.size() || (format[j] != 'd' && format[j] != 'i' && format[j] != 'u'))
+            bad("expected one %d (or %0Nd) in the file name format");
+        found = true;
+        i = j;
+    }
+    if (!found)
+        bad("the file name format holds no %d");
+    if (step == 0 || (step > 0 && min > max) || (step < 0 && min < max))
+        bad("STEP must be non-zero and lead from MIN to MAX");
+    const long long count = (max - min) / step + 1;
+    if (count > (1 << 20))
+        bad(std::to_string(count) + " files; at most 2^20 are supported");
+    std::vector<std::string> names;
+    for (long long k = 0; k < count; ++k) {
+        const long long v = min + k * step;
+        std::string digits = std::to_string(v < 0 ? -v : v);
+        const std::size_t signWidth = v < 0 ? 1 : 0;
+        while (zero && digits.size() + signWidth < std::size_t(width))
+            digits.insert(digits.begin(), '0');
+        std::string num = (v < 0 ? "-" : "") + digits;
+        while (num.size() < std::size_t(width))
+            num.insert(num.begin(), ' ');
+        names.push_back(before + num + after);
+    }
+    return names;
+}
+
+// The dimension given after LIST or the pattern: "2", "2D" (MetaIO) or absent.
+std::optional<long long> parseSubdim(const fs::path& header, const std::string& field,
+                                     const std::string& word) {
+    std::string w = word;
+    if (!w.empty() && (w.back() == 'D' || w.back() == 'd'))
+        w.pop_back();
+    long long d;
+    if (!parseInt(w, d) || d < 1 || d > 3)
+        fail(header, field + ": sub-dimension '" + word + "' must be 1, 2 or 3");
+    return d;
+}
+
+// How many bytes each of `files` data files holds when each holds the fastest `subdim` axes.
+std::uint64_t bytesPerFile(const fs::path& header, const long long dims[3], VoxelType type,
+                           long long subdim, std::size_t files) {
+    std::uint64_t slab = voxelSize(type), slabs = 1;
+    for (int i = 0; i < 3; ++i)
+        (i < subdim ? slab : slabs) *= std::uint64_t(dims[i]);
+    if (slabs != files)
+        fail(header, std::to_string(files) + " data files, but the sizes hold " +
+                         std::to_string(slabs) + " pieces of dimension " + std::to_string(subdim) +
+                         " (the fastest " + std::to_string(subdim) +
+                         " axes per file); expected one file per piece");
+    return slab;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Orientation. The readers reorder the voxels so that index axis k runs along +world axis k;
+// then a flipped or permuted storage of the same object gives the same RawVolume.
+
+// dirs[i]: world vector of one step along file axis i (its length is the spacing).
+void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, const fs::path& header,
+                  const std::string& field) {
+    glm::dvec3 unit[3];
+    const char* axis = "xyz";
+    for (int i = 0; i < 3; ++i) {
+        const double n = glm::length(dirs[i]);
+        if (!std::isfinite(n) || !(n > 0.0))
+            fail(header, field + ": the vector of axis " + std::to_string(i) + " has length " +
+                             formatDouble(n) + "; expected finite and > 0");
+        unit[i] = dirs[i] / n;
+    }
+    const double det = glm::dot(unit[0], glm::cross(unit[1], unit[2]));
+    if (!(std::fabs(det) > 1e-6))
+        fail(header,
+             field + ": the three axis vectors are linearly dependent (they span no volume)");
+    // The world axis of each file axis: the permutation with the largest |cosines|.
+    static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                    {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    int best = 0;
+    double bestScore = -1.0;
+    for (int p = 0; p < 6; ++p) {
+        double s = 0.0;
+        for (int i = 0; i < 3; ++i)
+            s += std::fabs(unit[i][perms[p][i]]);
+        if (s > bestScore) {
+            bestScore = s;
+            best = p;
+        }
+    }
+    const int* to = perms[best];
+    double worstDeg = 0.0;
+    for (int i = 0; i < 3; ++i)
+        worstDeg = std::max(worstDeg, std::acos(std::min(1.0, std::fabs(unit[i][to[i]]))) * 180.0 /
+                                          3.14159265358979323846);
+    if (worstDeg > 1e-4) {
+        std::ostringstream msg;
+        msg << "keylight: warning: " << header.string() << ": " << field << " are oblique (up to "
+            << worstDeg
+            << " degrees from the world axes); keylight renders axis-aligned boxes, so the "
+               "volume is placed along the nearest world axes (file axis 0, 1, 2 -> world "
+            << axis[to[0]] << ", " << axis[to[1]] << ", " << axis[to[2]]
+            << ") and the image is rotated by up to that angle\n";
+        std::cerr << msg.str();
+    }
+
+    const glm::ivec3 oldDims = v.dims;
+    bool flip[3];
+    glm::ivec3 newDims;
+    glm::dvec3 newSpacing;
+    for (int i = 0; i < 3; ++i) {
+        flip[i] = dirs[i][to[i]] < 0.0;
+        newDims[to[i]] = oldDims[i];
+        newSpacing[to[i]] = glm::length(dirs[i]);
+        if (flip[i])
+            origin += double(oldDims[i] - 1) * dirs[i];
+    }
+    v.spacing = newSpacing;
+    v.origin = origin;
+    const bool identity =
+        to[0] == 0 && to[1] == 1 && to[2] == 2 && !flip[0] && !flip[1] && !flip[2];
+    if (identity)
+        return;
+    const std::size_t w = voxelSize(v.type);
+    std::vector<std::uint8_t> out(v.bytes.size());
+    // New linear index = sum over file axes of (index or flipped index) * new stride of its axis.
+    const std::size_t newStride[3] = {1, std::size_t(newDims.x),
+                                      std::size_t(newDims.x) * std::size_t(newDims.y)};
+    std::ptrdiff_t step[3], start = 0;
+    for (int i = 0; i < 3; ++i) {
+        const auto s = std::ptrdiff_t(newStride[to[i]]);
+        step[i] = flip[i] ? -s : s;
+        if (flip[i])
+            start += std::ptrdiff_t(oldDims[i] - 1) * s;
+    }
+    std::size_t src = 0;
+    for (int z = 0; z < oldDims.z; ++z)
+        for (int y = 0; y < oldDims.y; ++y) {
+            std::ptrdiff_t dst = start + z * step[2] + y * step[1];
+            for (int x = 0; x < oldDims.x; ++x, ++src, dst += step[0])
+                std::memcpy(out.data() + std::size_t(dst) * w, v.bytes.data() + src * w, w);
+        }
+    v.dims = newDims;
+    v.bytes = std::move(out);
+}
+
 // ---------------------------------------------------------------------------------------------
 // NRRD (http://teem.sourceforge.net/nrrd/format.html).
 
 std::optional<VoxelType> nrrdType(const std::string& name) {
     static const std::map<std::string, VoxelType> types = {
+        {"signed char", VoxelType::Int8},
+        {"int8", VoxelType::Int8},
+        {"int8_t", VoxelType::Int8},
         {"uchar", VoxelType::UInt8},
         {"unsigned char", VoxelType::UInt8},
         {"uint8", VoxelType::UInt8},
         {"uint8_t", VoxelType::UInt8},
-        {"ushort", VoxelType::UInt16},
-        {"unsigned short", VoxelType::UInt16},
-        {"unsigned short int", VoxelType::UInt16},
-        {"uint16", VoxelType::UInt16},
-        {"uint16_t", VoxelType::UInt16},
         {"short", VoxelType::Int16},
         {"short int", VoxelType::Int16},
         {"signed short", VoxelType::Int16},
         {"signed short int", VoxelType::Int16},
         {"int16", VoxelType::Int16},
         {"int16_t", VoxelType::Int16},
-        {"float", VoxelType::Float32}};
+        {"ushort", VoxelType::UInt16},
+        {"unsigned short", VoxelType::UInt16},
+        {"unsigned short int", VoxelType::UInt16},
+        {"uint16", VoxelType::UInt16},
+        {"uint16_t", VoxelType::UInt16},
+        {"int", VoxelType::Int32},
+        {"signed int", VoxelType::Int32},
+        {"int32", VoxelType::Int32},
+        {"int32_t", VoxelType::Int32},
+        {"uint", VoxelType::UInt32},
+        {"unsigned int", VoxelType::UInt32},
+        {"uint32", VoxelType::UInt32},
+        {"uint32_t", VoxelType::UInt32},
+        {"float", VoxelType::Float32},
+        {"double", VoxelType::Float64}};
     // Collapse runs of blanks so "unsigned  short" matches too.
     std::string joined;
     for (const auto& w : splitWords(toLower(name)))
@@ -407,20 +810,30 @@ std::optional<VoxelType> nrrdType(const std::string& name) {
 
 const char* nrrdTypeName(VoxelType t) {
     switch (t) {
+    case VoxelType::Int8:
+        return "signed char";
     case VoxelType::UInt8:
         return "uchar";
-    case VoxelType::UInt16:
-        return "ushort";
     case VoxelType::Int16:
         return "short";
+    case VoxelType::UInt16:
+        return "ushort";
+    case VoxelType::Int32:
+        return "int";
+    case VoxelType::UInt32:
+        return "uint";
     case VoxelType::Float32:
         return "float";
+    case VoxelType::Float64:
+        return "double";
     }
     return "?";
 }
 
-// Fields that only describe the data (names, units, orientation, value ranges): the spec lets a
-// reader that does not use them ignore them without changing the voxels it reads.
+enum class NrrdEncoding { Raw, Gzip, Bzip2, Ascii, Hex };
+
+// Fields that only describe the data (names, units, value ranges): the spec lets a reader that
+// does not use them ignore them without changing the voxels it reads.
 const std::set<std::string>& harmlessNrrdFields() {
     static const std::set<std::string> fields = {"content",
                                                  "min",
@@ -435,7 +848,6 @@ const std::set<std::string>& harmlessNrrdFields() {
                                                  "space units",
                                                  "spaceunits",
                                                  "labels",
-                                                 "kinds",
                                                  "centers",
                                                  "centerings",
                                                  "thicknesses",
@@ -443,11 +855,6 @@ const std::set<std::string>& harmlessNrrdFields() {
                                                  "axismins",
                                                  "axis maxs",
                                                  "axismaxs",
-                                                 "space origin",
-                                                 "spaceorigin",
-                                                 "space",
-                                                 "space dimension",
-                                                 "spacedimension",
                                                  "measurement frame",
                                                  "measurementframe",
                                                  "number"};
@@ -480,12 +887,13 @@ std::vector<long long> parseInts(const fs::path& file, const std::string& field,
     return out;
 }
 
-// "(1,0,0) (0,1.5,0) (0,0,2)" -> the norm of each vector; "none" marks a non-spatial axis.
-std::vector<double> parseSpaceDirections(const fs::path& file, const std::string& value, int line) {
-    std::vector<double> norms;
+// "(1,0,0) (0,1.5,0) (0,0,2)" -> the vectors; "none" marks a non-spatial axis (refused).
+std::vector<glm::dvec3> parseVectors(const fs::path& file, const std::string& field,
+                                     const std::string& value, int line) {
+    std::vector<glm::dvec3> vectors;
     std::size_t i = 0;
     const auto bad = [&](const std::string& why) {
-        fail(file, "line " + std::to_string(line) + ": 'space directions: " + value + "': " + why);
+        fail(file, "line " + std::to_string(line) + ": '" + field + ": " + value + "': " + why);
     };
     while (i < value.size()) {
         if (std::isspace(static_cast<unsigned char>(value[i]))) {
@@ -493,7 +901,7 @@ std::vector<double> parseSpaceDirections(const fs::path& file, const std::string
             continue;
         }
         if (value.compare(i, 4, "none") == 0)
-            bad("axis " + std::to_string(norms.size()) +
+            bad("axis " + std::to_string(vectors.size()) +
                 " is not spatial ('none'); all 3 axes must be spatial");
         if (value[i] != '(')
             bad("expected '(' at character " + std::to_string(i));
@@ -502,21 +910,87 @@ std::vector<double> parseSpaceDirections(const fs::path& file, const std::string
             bad("missing ')'");
         std::string inner = value.substr(i + 1, close - i - 1);
         std::replace(inner.begin(), inner.end(), ',', ' ');
-        double sum = 0.0;
-        int count = 0;
+        std::vector<double> c;
         for (const auto& w : splitWords(inner)) {
             double d;
-            if (!parseDouble(w, d))
-                bad("'" + w + "' is not a number");
-            sum += d * d;
-            ++count;
+            if (!parseDouble(w, d) || !std::isfinite(d))
+                bad("'" + w + "' is not a finite number");
+            c.push_back(d);
         }
-        if (count != 3)
-            bad("each direction needs 3 components, found " + std::to_string(count));
-        norms.push_back(std::sqrt(sum));
+        if (c.size() != 3)
+            bad("each vector needs 3 components (a 3-D space), found " + std::to_string(c.size()));
+        vectors.emplace_back(c[0], c[1], c[2]);
         i = close + 1;
     }
-    return norms;
+    return vectors;
+}
+
+// The world frame of a NRRD "space": keylight's world is LPS (DICOM, ITK); RAS and LAS are
+// converted by negating the axes they disagree on. Returns the signs and the frame's name.
+std::pair<glm::dvec3, std::string> nrrdSpace(const fs::path& file, const std::string& value,
+                                             int line) {
+    const std::string s = toLower(value);
+    if (s == "left-posterior-superior" || s == "lps")
+        return {{1, 1, 1}, "LPS"};
+    if (s == "right-anterior-superior" || s == "ras")
+        return {{-1, -1, 1}, "LPS"};
+    if (s == "left-anterior-superior" || s == "las")
+        return {{1, -1, 1}, "LPS"};
+    if (s == "scanner-xyz" || s == "3d-right-handed" || s == "3d-left-handed")
+        return {{1, 1, 1}, s};
+    if (s.find("time") != std::string::npos)
+        fail(file, "line " + std::to_string(line) + ": space '" + value +
+                       "' has a time axis; only 3-D spaces are supported");
+    fail(file, "line " + std::to_string(line) + ": space '" + value +
+                   "' is not known; expected right-anterior-superior, left-anterior-superior, "
+                   "left-posterior-superior, scanner-xyz, 3D-right-handed or 3D-left-handed");
+}
+
+struct HeaderField {
+    std::string name; // as written (lower case), for messages
+    std::string value;
+    int line = 0;
+};
+
+// Reads one data file's share (`expected` decoded bytes) of a NRRD volume, as stored on disk
+// (ascii is parsed into native order).
+std::vector<std::uint8_t> readNrrdPiece(const fs::path& header, const fs::path& data,
+                                        std::uint64_t offset, long long lineSkip,
+                                        long long byteSkip, NrrdEncoding enc, VoxelType type,
+                                        std::uint64_t expected) {
+    const std::uint64_t dsize = fileSize(data, header); // a clear "does not exist" first
+    offset = skipLines(data, offset, lineSkip, header);
+    const bool text = enc == NrrdEncoding::Ascii || enc == NrrdEncoding::Hex;
+    if (enc == NrrdEncoding::Raw) {
+        if (byteSkip == -1) {
+            // -1: the data is the last `expected` bytes of the file.
+            if (dsize < offset + expected)
+                fail(header, sizeMismatch(expected, dsize > offset ? dsize - offset : 0, data));
+            offset = dsize - expected;
+        } else {
+            offset += std::uint64_t(byteSkip);
+        }
+        return readExactRaw(data, offset, expected, header);
+    }
+    if (text && byteSkip == -1)
+        fail(header, "byte skip -1 (data at the end of the file) counts binary bytes; it has no "
+                     "meaning for the text encodings ascii and hex");
+    if (text)
+        offset += std::uint64_t(byteSkip);
+    if (offset >= dsize)
+        fail(header, "data is truncated: no data in " + data.string() +
+                         (offset ? " after its first " + std::to_string(offset) + " bytes" : ""));
+    const auto stored = readBytes(data, offset, dsize - offset, header);
+    if (enc == NrrdEncoding::Ascii)
+        return parseAscii(stored, type, expected, header, data);
+    if (enc == NrrdEncoding::Hex)
+        return parseHex(stored, expected, header, data);
+    // Compressed: byte skip counts decoded bytes (-1: the data ends the decoded stream).
+    const Codec codec = enc == NrrdEncoding::Gzip ? Codec::Gzip : Codec::Bzip2;
+    ByteWindow window(byteSkip, expected, header,
+                      std::string("the ") + codecName(codec) + " stream in " + data.string());
+    decodeStream(stored, codec, window, header, data);
+    return window.take();
 }
 
 } // namespace
@@ -532,20 +1006,24 @@ RawVolume readNrrd(const fs::path& path) {
         !std::isdigit(static_cast<unsigned char>(line[7])))
         fail(path, "not a NRRD file: the first line must be the magic 'NRRD000X'");
 
-    std::optional<VoxelType> type;
-    std::optional<long long> dimension;
-    std::vector<long long> sizes;
-    std::optional<std::vector<double>> spacings, directions;
-    std::optional<bool> bigEndian;
-    std::optional<bool> gzip;
-    long long byteSkip = 0, lineSkip = 0;
-    std::optional<std::string> dataFile;
+    // First every field, then their meaning, starting with the dimension: a 2-D or 4-D file is
+    // told about its dimension, not about some field that only a 3-D reader would question.
+    std::map<std::string, HeaderField> fields;
+    std::vector<std::string> listedFiles;
+    bool list = false;
     std::uint64_t dataOffset = size; // no blank line: the header fills the file
     int lineNo = 1;
     while (std::getline(in, line)) {
         ++lineNo;
         if (!line.empty() && line.back() == '\r')
             line.pop_back();
+        if (list) { // "data file: LIST": the remaining lines name the data files
+            const std::string name = trim(line);
+            if (name.empty())
+                break;
+            listedFiles.push_back(name);
+            continue;
+        }
         if (line.empty()) {
             dataOffset = std::uint64_t(in.tellg());
             break;
@@ -562,129 +1040,218 @@ RawVolume readNrrd(const fs::path& path) {
         if (colon == std::string::npos)
             fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(line) +
                            " is neither a comment nor 'field: value'");
-        const std::string field = toLower(trim(line.substr(0, colon)));
+        const std::string name = toLower(trim(line.substr(0, colon)));
+        std::string field = name; // "space directions" and "spacedirections" alike
+        field.erase(std::remove(field.begin(), field.end(), ' '), field.end());
         const std::string value = trim(line.substr(colon + 1));
-        const auto where = [&] { return "line " + std::to_string(lineNo) + ": "; };
-
-        if (field == "type") {
-            type = nrrdType(value);
-            if (!type)
-                fail(path, where() + "type '" + value +
-                               "' is not supported; supported types: uchar/uint8, "
-                               "ushort/uint16, short/int16, float");
-        } else if (field == "dimension") {
-            long long d;
-            if (!parseInt(value, d))
-                fail(path, where() + "dimension '" + value + "' is not an integer");
-            dimension = d;
-        } else if (field == "sizes") {
-            sizes = parseInts(path, field, value, lineNo);
-        } else if (field == "spacings") {
-            spacings = parseNumbers(path, field, value, lineNo);
-        } else if (field == "space directions" || field == "spacedirections") {
-            directions = parseSpaceDirections(path, value, lineNo);
-        } else if (field == "endian") {
-            const std::string e = toLower(value);
-            if (e != "little" && e != "big")
-                fail(path, where() + "endian '" + value + "'; expected little or big");
-            bigEndian = (e == "big");
-        } else if (field == "encoding") {
-            const std::string e = toLower(value);
-            if (e == "raw")
-                gzip = false;
-            else if (e == "gzip" || e == "gz")
-                gzip = true;
-            else
-                fail(path, where() + "encoding '" + value +
-                               "' is not supported; supported encodings: raw, gzip");
-        } else if (field == "byte skip" || field == "byteskip") {
-            if (!parseInt(value, byteSkip) || byteSkip < -1)
-                fail(path, where() + "byte skip '" + value + "'; expected an integer >= -1");
-        } else if (field == "line skip" || field == "lineskip") {
-            if (!parseInt(value, lineSkip) || lineSkip < 0)
-                fail(path, where() + "line skip '" + value + "'; expected an integer >= 0");
-        } else if (field == "data file" || field == "datafile") {
-            if (value.rfind("LIST", 0) == 0 || value.find('%') != std::string::npos)
-                fail(path, where() + "data file '" + value +
-                               "': multi-file data (LIST or a %d pattern) is not supported; "
-                               "expected one file name");
-            if (value.empty())
-                fail(path, where() + "data file is empty");
-            dataFile = value;
-        } else if (harmlessNrrdFields().count(field)) {
-            continue;
-        } else {
-            fail(path, where() + "unknown field '" + field +
-                           "'; it may change how the data is read, so it is not ignored");
-        }
+        fields[field] = {name, value, lineNo};
+        if (field == "datafile" &&
+            toLower(splitWords(value).empty() ? "" : splitWords(value)[0]) == "list")
+            list = true;
     }
+    const auto get = [&](const char* name) -> const HeaderField* {
+        const auto it = fields.find(name);
+        return it == fields.end() ? nullptr : &it->second;
+    };
+    const auto where = [](const HeaderField& f) { return "line " + std::to_string(f.line) + ": "; };
 
-    if (!type)
-        fail(path, "missing field 'type'");
+    const HeaderField* dimension = get("dimension");
     if (!dimension)
         fail(path, "missing field 'dimension'");
-    if (*dimension != 3)
-        fail(path, "dimension " + std::to_string(*dimension) +
-                       ": only 3D volumes are supported (expected 'dimension: 3')");
-    if (sizes.empty())
+    long long dim;
+    if (!parseInt(dimension->value, dim))
+        fail(path, where(*dimension) + "dimension '" + dimension->value + "' is not an integer");
+    if (dim != 3)
+        fail(path, "dimension " + std::to_string(dim) +
+                       ": only 3D volumes are supported (expected 'dimension: 3'; a 2-D image, "
+                       "a 4-D series or a multi-component volume cannot be rendered)");
+
+    static const std::set<std::string> known = {
+        "dimension", "type",           "sizes",       "spacings", "spacedirections",
+        "space",     "spacedimension", "spaceorigin", "kinds",    "endian",
+        "encoding",  "byteskip",       "lineskip",    "datafile"};
+    for (const auto& [name, f] : fields) {
+        bool harmless = false;
+        for (const auto& h : harmlessNrrdFields()) {
+            std::string c = h;
+            c.erase(std::remove(c.begin(), c.end(), ' '), c.end());
+            harmless = harmless || c == name;
+        }
+        if (!known.count(name) && !harmless)
+            fail(path, where(f) + "unknown field '" + f.name +
+                           "'; it may change how the data is read, so it is not ignored");
+    }
+
+    // Axis kinds: a colour, vector or list axis is not a spatial axis of a scalar volume.
+    if (const HeaderField* kinds = get("kinds")) {
+        const auto words = splitWords(kinds->value);
+        for (std::size_t i = 0; i < words.size(); ++i) {
+            const std::string k = toLower(words[i]);
+            if (k == "domain" || k == "space" || k == "time" || k == "???" || k == "none")
+                continue;
+            fail(path, where(*kinds) + "axis " + std::to_string(i) + " has kind '" + words[i] +
+                           "': keylight renders scalar volumes, whose 3 axes are all spatial "
+                           "(kind domain, space or time); a " +
+                           words[i] + " axis holds components, not positions");
+        }
+        if (words.size() != 3)
+            fail(path, where(*kinds) + "kinds has " + std::to_string(words.size()) +
+                           " values; dimension 3 needs 3");
+    }
+
+    const HeaderField* typeField = get("type");
+    if (!typeField)
+        fail(path, "missing field 'type'");
+    const auto type = nrrdType(typeField->value);
+    if (!type)
+        fail(path, where(*typeField) + "type '" + typeField->value +
+                       "' is not supported; supported types: signed char/int8, uchar/uint8, "
+                       "short/int16, ushort/uint16, int/int32, uint/uint32, float, double");
+    const HeaderField* sizesField = get("sizes");
+    if (!sizesField)
         fail(path, "missing field 'sizes'");
+    const auto sizes = parseInts(path, "sizes", sizesField->value, sizesField->line);
     if (sizes.size() != 3)
         fail(path, "sizes has " + std::to_string(sizes.size()) + " values; dimension 3 needs 3");
-    if (!gzip)
+    const HeaderField* encField = get("encoding");
+    if (!encField)
         fail(path, "missing field 'encoding'");
+    NrrdEncoding enc;
+    {
+        const std::string e = toLower(encField->value);
+        if (e == "raw")
+            enc = NrrdEncoding::Raw;
+        else if (e == "gzip" || e == "gz")
+            enc = NrrdEncoding::Gzip;
+        else if (e == "bzip2" || e == "bz2")
+            enc = NrrdEncoding::Bzip2;
+        else if (e == "ascii" || e == "text" || e == "txt")
+            enc = NrrdEncoding::Ascii;
+        else if (e == "hex")
+            enc = NrrdEncoding::Hex;
+        else
+            fail(path, where(*encField) + "encoding '" + encField->value +
+                           "' is not supported; supported encodings: raw, gzip (gz), bzip2 "
+                           "(bz2), ascii (text, txt), hex");
+    }
+    std::optional<bool> bigEndian;
+    if (const HeaderField* f = get("endian")) {
+        const std::string e = toLower(f->value);
+        if (e != "little" && e != "big")
+            fail(path, where(*f) + "endian '" + f->value + "'; expected little or big");
+        bigEndian = (e == "big");
+    }
+    long long byteSkip = 0, lineSkip = 0;
+    if (const HeaderField* f = get("byteskip"))
+        if (!parseInt(f->value, byteSkip) || byteSkip < -1)
+            fail(path, where(*f) + "byte skip '" + f->value + "'; expected an integer >= -1");
+    if (const HeaderField* f = get("lineskip"))
+        if (!parseInt(f->value, lineSkip) || lineSkip < 0)
+            fail(path, where(*f) + "line skip '" + f->value + "'; expected an integer >= 0");
 
-    glm::dvec3 spacing(1.0);
-    if (directions) {
+    // Placement: space directions (with a space) or spacings; space origin.
+    glm::dvec3 signs(1.0);
+    std::string spaceName;
+    if (const HeaderField* f = get("space"))
+        std::tie(signs, spaceName) = nrrdSpace(path, f->value, f->line);
+    if (const HeaderField* f = get("spacedimension")) {
+        long long sd;
+        if (!parseInt(f->value, sd) || sd != 3)
+            fail(path, where(*f) + "space dimension '" + f->value + "': only 3 is supported");
+        if (spaceName.empty())
+            spaceName = "space dimension 3";
+    }
+    std::optional<std::vector<glm::dvec3>> directions;
+    if (const HeaderField* f = get("spacedirections")) {
+        directions = parseVectors(path, "space directions", f->value, f->line);
         if (directions->size() != 3)
             fail(path, "space directions has " + std::to_string(directions->size()) +
                            " vectors; dimension 3 needs 3");
-        spacing = glm::dvec3((*directions)[0], (*directions)[1], (*directions)[2]);
-    } else if (spacings) {
-        if (spacings->size() != 3)
-            fail(path, "spacings has " + std::to_string(spacings->size()) +
-                           " values; dimension 3 needs 3");
-        spacing = glm::dvec3((*spacings)[0], (*spacings)[1], (*spacings)[2]);
+    }
+    glm::dvec3 spacing(1.0);
+    if (directions) {
+        spacing = glm::dvec3(glm::length((*directions)[0]), glm::length((*directions)[1]),
+                             glm::length((*directions)[2]));
+    } else if (const HeaderField* f = get("spacings")) {
+        const auto sp = parseNumbers(path, "spacings", f->value, f->line);
+        if (sp.size() != 3)
+            fail(path,
+                 "spacings has " + std::to_string(sp.size()) + " values; dimension 3 needs 3");
+        spacing = glm::dvec3(sp[0], sp[1], sp[2]);
+    }
+    glm::dvec3 origin(0.0);
+    if (const HeaderField* f = get("spaceorigin")) {
+        const auto o = parseVectors(path, "space origin", f->value, f->line);
+        if (o.size() != 1)
+            fail(path,
+                 where(*f) + "space origin needs one vector, found " + std::to_string(o.size()));
+        origin = o[0];
     }
     const std::uint64_t expected = checkLayout(path, sizes.data(), spacing, *type);
 
+    // The data files: one, a %d pattern or a LIST (teem's "data file" forms), or the data after
+    // an attached header. Line and byte skip apply to each file.
+    std::vector<fs::path> files;
+    long long subdim = 3;
+    if (const HeaderField* f = get("datafile")) {
+        const auto words = splitWords(f->value);
+        if (words.empty())
+            fail(path, where(*f) + "data file is empty");
+        if (list) {
+            if (words.size() > 2)
+                fail(path, where(*f) + "data file '" + f->value + "': expected LIST [SUBDIM]");
+            subdim = words.size() == 2 ? *parseSubdim(path, "data file", words[1]) : 2;
+            if (listedFiles.empty())
+                fail(path, where(*f) + "data file: LIST, but no file names follow it");
+            for (const auto& n : listedFiles)
+                files.push_back(besideHeader(path, n));
+        } else if (f->value.find('%') != std::string::npos && words.size() >= 4) {
+            long long lo, hi, step;
+            if (words.size() > 5 || !parseInt(words[1], lo) || !parseInt(words[2], hi) ||
+                !parseInt(words[3], step))
+                fail(path, where(*f) + "data file '" + f->value +
+                               "': expected FORMAT MIN MAX STEP [SUBDIM]");
+            subdim = words.size() == 5 ? *parseSubdim(path, "data file", words[4]) : 2;
+            for (const auto& n : expandPattern(path, "data file", words[0], lo, hi, step))
+                files.push_back(besideHeader(path, n));
+        } else {
+            files.push_back(besideHeader(path, f->value));
+        }
+    }
+    const bool big = bigEndian.value_or(false);
+    std::vector<std::uint8_t> bytes;
+    if (files.empty()) {
+        if (dataOffset >= size && expected > 0 && enc != NrrdEncoding::Ascii &&
+            enc != NrrdEncoding::Hex)
+            fail(path, "no data after the header and no 'data file' field");
+        bytes = readNrrdPiece(path, path, dataOffset, lineSkip, byteSkip, enc, *type, expected);
+    } else {
+        const std::uint64_t each =
+            files.size() == 1 && subdim == 3
+                ? expected
+                : bytesPerFile(path, sizes.data(), *type, subdim, files.size());
+        for (const auto& file : files) {
+            auto piece = readNrrdPiece(path, file, 0, lineSkip, byteSkip, enc, *type, each);
+            bytes.insert(bytes.end(), piece.begin(), piece.end());
+        }
+    }
     // Hand-written headers often leave out "endian"; the data then is almost always from a
     // little-endian machine, so that is the default (the spec requires the field for >8-bit data).
-    const bool big = bigEndian.value_or(false);
-
-    fs::path data = path;
-    std::uint64_t offset = dataOffset;
-    if (dataFile) {
-        data = besideHeader(path, *dataFile);
-        offset = 0;
-    } else if (dataOffset >= size && expected > 0) {
-        fail(path, "no data after the header and no 'data file' field");
-    }
-    fileSize(data, path); // a clear "does not exist" before anything else
-    offset = skipLines(data, offset, lineSkip, path);
-
-    std::vector<std::uint8_t> bytes;
-    if (!*gzip) {
-        if (byteSkip == -1) {
-            // -1: the data is the last `expected` bytes of the file.
-            const std::uint64_t dsize = fileSize(data, path);
-            if (dsize < offset + expected)
-                fail(path, sizeMismatch(expected, dsize > offset ? dsize - offset : 0, data));
-            offset = dsize - expected;
-        } else {
-            offset += std::uint64_t(byteSkip);
-        }
-        bytes = readExactRaw(data, offset, expected, path);
+    // Text was parsed into the host's order already.
+    const bool text = enc == NrrdEncoding::Ascii;
+    RawVolume v = finish(path, sizes.data(), spacing, *type, std::move(bytes),
+                         text ? hostIsBigEndian() : big);
+    if (directions) {
+        glm::dvec3 dirs[3];
+        for (int i = 0; i < 3; ++i)
+            dirs[i] = (*directions)[i] * signs;
+        placeInWorld(v, dirs, origin * signs, path, "space directions");
+        v.space = spaceName.empty() ? std::string("space directions") : spaceName;
     } else {
-        if (byteSkip == -1)
-            fail(path, "byte skip -1 is not allowed with gzip encoding");
-        const std::uint64_t dsize = fileSize(data, path);
-        if (offset >= dsize)
-            fail(path, "data is truncated: no gzip data in " + data.string());
-        const auto compressed = readBytes(data, offset, dsize - offset, path);
-        // NRRD applies byte skip to the decompressed stream.
-        bytes = inflateBytes(compressed, true, std::uint64_t(byteSkip), expected, path, data);
+        v.origin = origin * signs;
+        v.space = spaceName;
     }
-    return finish(path, sizes.data(), spacing, *type, std::move(bytes), big);
+    return v;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -693,27 +1260,36 @@ RawVolume readNrrd(const fs::path& path) {
 namespace {
 
 std::optional<VoxelType> metaType(const std::string& name) {
-    if (name == "MET_UCHAR")
-        return VoxelType::UInt8;
-    if (name == "MET_USHORT")
-        return VoxelType::UInt16;
-    if (name == "MET_SHORT")
-        return VoxelType::Int16;
-    if (name == "MET_FLOAT")
-        return VoxelType::Float32;
-    return std::nullopt;
+    // MET_LONG and MET_ULONG are MetaIO's 32-bit integers (ITK writes 64-bit ones as
+    // MET_LONG_LONG).
+    static const std::map<std::string, VoxelType> types = {
+        {"MET_CHAR", VoxelType::Int8},     {"MET_UCHAR", VoxelType::UInt8},
+        {"MET_SHORT", VoxelType::Int16},   {"MET_USHORT", VoxelType::UInt16},
+        {"MET_INT", VoxelType::Int32},     {"MET_UINT", VoxelType::UInt32},
+        {"MET_LONG", VoxelType::Int32},    {"MET_ULONG", VoxelType::UInt32},
+        {"MET_FLOAT", VoxelType::Float32}, {"MET_DOUBLE", VoxelType::Float64}};
+    const auto it = types.find(name);
+    return it == types.end() ? std::nullopt : std::optional<VoxelType>(it->second);
 }
 
 const char* metaTypeName(VoxelType t) {
     switch (t) {
+    case VoxelType::Int8:
+        return "MET_CHAR";
     case VoxelType::UInt8:
         return "MET_UCHAR";
-    case VoxelType::UInt16:
-        return "MET_USHORT";
     case VoxelType::Int16:
         return "MET_SHORT";
+    case VoxelType::UInt16:
+        return "MET_USHORT";
+    case VoxelType::Int32:
+        return "MET_INT";
+    case VoxelType::UInt32:
+        return "MET_UINT";
     case VoxelType::Float32:
         return "MET_FLOAT";
+    case VoxelType::Float64:
+        return "MET_DOUBLE";
     }
     return "?";
 }
@@ -727,6 +1303,33 @@ bool parseBool(const fs::path& file, const std::string& key, const std::string& 
     fail(file, key + " = " + value + ": expected True or False");
 }
 
+// AnatomicalOrientation (used only without a TransformMatrix) as ITK writes it: each letter names
+// where its axis comes from, so "RAI" is the identity in LPS (x from right to left, y from
+// anterior to posterior, z from inferior to superior).
+std::optional<glm::dvec3> anatomicalAxis(char c) {
+    switch (std::toupper(static_cast<unsigned char>(c))) {
+    case 'R':
+        return glm::dvec3(1, 0, 0);
+    case 'L':
+        return glm::dvec3(-1, 0, 0);
+    case 'A':
+        return glm::dvec3(0, 1, 0);
+    case 'P':
+        return glm::dvec3(0, -1, 0);
+    case 'I':
+        return glm::dvec3(0, 0, 1);
+    case 'S':
+        return glm::dvec3(0, 0, -1);
+    }
+    return std::nullopt;
+}
+
+struct MetaField {
+    std::string key; // as written, for messages
+    std::string value;
+    int line = 0;
+};
+
 } // namespace
 
 RawVolume readMetaImage(const fs::path& path) {
@@ -735,15 +1338,10 @@ RawVolume readMetaImage(const fs::path& path) {
     if (!in)
         fail(path, "cannot open");
 
-    std::optional<long long> ndims;
-    std::vector<long long> dims;
-    std::optional<std::vector<double>> elementSpacing, elementSize;
-    std::optional<VoxelType> type;
-    bool bigEndian = false, compressed = false;
-    std::optional<long long> compressedSize;
-    long long headerSize = 0;
-    std::optional<std::string> dataFile;
-    std::uint64_t localOffset = 0;
+    // All keys first, then their meaning, NDims first (see readNrrd).
+    std::map<std::string, MetaField> keys;
+    std::vector<std::string> listedFiles;
+    std::uint64_t localOffset = size;
     int lineNo = 0;
     for (std::string line; std::getline(in, line);) {
         ++lineNo;
@@ -759,128 +1357,221 @@ RawVolume readMetaImage(const fs::path& path) {
             fail(path, "line " + std::to_string(lineNo) + ": " + quoteLine(text) +
                            " is not 'Key = Value'");
         const std::string key = trim(text.substr(0, eq));
-        const std::string k = toLower(key);
         const std::string value = trim(text.substr(eq + 1));
-        const auto where = [&] { return "line " + std::to_string(lineNo) + ": "; };
-
-        if (k == "objecttype") {
-            if (toLower(value) != "image")
-                fail(path, where() + "ObjectType = " + value + "; expected Image");
-        } else if (k == "ndims") {
-            long long n;
-            if (!parseInt(value, n))
-                fail(path, where() + "NDims = " + value + " is not an integer");
-            ndims = n;
-        } else if (k == "dimsize") {
-            dims = parseInts(path, key, value, lineNo);
-        } else if (k == "elementspacing") {
-            elementSpacing = parseNumbers(path, key, value, lineNo);
-        } else if (k == "elementsize") {
-            elementSize = parseNumbers(path, key, value, lineNo);
-        } else if (k == "elementtype") {
-            type = metaType(value);
-            if (!type)
-                fail(path, where() + "ElementType = " + value +
-                               " is not supported; supported: MET_UCHAR, MET_USHORT, MET_SHORT, "
-                               "MET_FLOAT");
-        } else if (k == "binarydata") {
-            if (!parseBool(path, key, value))
-                fail(path, where() + "BinaryData = False (ASCII data) is not supported; expected "
-                                     "BinaryData = True");
-        } else if (k == "binarydatabyteordermsb" || k == "elementbyteordermsb") {
-            bigEndian = parseBool(path, key, value);
-        } else if (k == "compresseddata") {
-            compressed = parseBool(path, key, value);
-        } else if (k == "compresseddatasize") {
-            long long n;
-            if (!parseInt(value, n) || n <= 0)
-                fail(path,
-                     where() + "CompressedDataSize = " + value + "; expected a positive integer");
-            compressedSize = n;
-        } else if (k == "headersize") {
-            if (!parseInt(value, headerSize) || headerSize < -1)
-                fail(path, where() + "HeaderSize = " + value + "; expected an integer >= -1");
-        } else if (k == "elementnumberofchannels") {
-            long long n;
-            if (!parseInt(value, n) || n != 1)
-                fail(path, where() + "ElementNumberOfChannels = " + value +
-                               "; only scalar volumes (1 channel) are supported");
-        } else if (k == "elementdatafile") {
-            // The last key by definition: for LOCAL the data starts on the next byte.
-            dataFile = value;
-            localOffset = std::uint64_t(in.tellg());
-            if (in.tellg() < 0)
-                localOffset = size;
+        keys[toLower(key)] = {key, value, lineNo};
+        if (toLower(key) == "elementdatafile") {
+            // The last key by definition: for LOCAL the data starts on the next byte; for LIST
+            // the file names follow, one a line, to the end of the header.
+            localOffset = in.tellg() < 0 ? size : std::uint64_t(in.tellg());
+            const auto words = splitWords(value);
+            if (!words.empty() && toLower(words[0]) == "list")
+                for (std::string name; std::getline(in, name);)
+                    if (!trim(name).empty())
+                        listedFiles.push_back(trim(name));
             break;
         }
-        // Every other key (Offset, TransformMatrix, CenterOfRotation, AnatomicalOrientation,
-        // ElementMin/Max, user fields, ...) describes placement or metadata, not the voxels; MetaIO
-        // itself keeps unknown keys as user fields.
+        // Other keys (CenterOfRotation, ElementMin/Max, Modality, user fields, ...) describe
+        // metadata, not the voxels; MetaIO itself keeps unknown keys as user fields.
     }
+    const auto get = [&](const char* name) -> const MetaField* {
+        const auto it = keys.find(name);
+        return it == keys.end() ? nullptr : &it->second;
+    };
+    const auto where = [](const MetaField& f) { return "line " + std::to_string(f.line) + ": "; };
 
-    if (!dataFile)
-        fail(path, "missing ElementDataFile (it must be the last key of the header)");
-    if (!ndims)
+    const MetaField* ndimsField = get("ndims");
+    if (!ndimsField)
         fail(path, "missing NDims");
-    if (*ndims != 3)
-        fail(path, "NDims = " + std::to_string(*ndims) +
+    long long ndims;
+    if (!parseInt(ndimsField->value, ndims))
+        fail(path, where(*ndimsField) + "NDims = " + ndimsField->value + " is not an integer");
+    if (ndims != 3)
+        fail(path, "NDims = " + std::to_string(ndims) +
                        ": only 3D volumes are supported (expected NDims = 3)");
+
+    if (const MetaField* f = get("objecttype"))
+        if (toLower(f->value) != "image")
+            fail(path, where(*f) + "ObjectType = " + f->value + "; expected Image");
+    if (const MetaField* f = get("elementnumberofchannels")) {
+        long long n;
+        if (!parseInt(f->value, n) || n != 1)
+            fail(path, where(*f) + "ElementNumberOfChannels = " + f->value +
+                           "; only scalar volumes (1 channel) are supported");
+    }
+    const MetaField* dataField = get("elementdatafile");
+    if (!dataField)
+        fail(path, "missing ElementDataFile (it must be the last key of the header)");
+    const MetaField* dimField = get("dimsize");
+    const auto dims = dimField ? parseInts(path, dimField->key, dimField->value, dimField->line)
+                               : std::vector<long long>{};
     if (dims.size() != 3)
         fail(path, dims.empty()
                        ? std::string("missing DimSize")
                        : "DimSize has " + std::to_string(dims.size()) + " values; NDims 3 needs 3");
-    if (!type)
+    const MetaField* typeField = get("elementtype");
+    if (!typeField)
         fail(path, "missing ElementType");
+    const auto type = metaType(typeField->value);
+    if (!type)
+        fail(path, where(*typeField) + "ElementType = " + typeField->value +
+                       " is not supported; supported: MET_CHAR, MET_UCHAR, MET_SHORT, MET_USHORT, "
+                       "MET_INT, MET_UINT, MET_LONG, MET_ULONG (32-bit), MET_FLOAT, MET_DOUBLE");
+    if (const MetaField* f = get("binarydata"))
+        if (!parseBool(path, f->key, f->value))
+            fail(path, where(*f) + "BinaryData = False (ASCII data) is not supported; expected "
+                                   "BinaryData = True");
+    bool bigEndian = false, compressed = false;
+    for (const char* k : {"binarydatabyteordermsb", "elementbyteordermsb"})
+        if (const MetaField* f = get(k))
+            bigEndian = parseBool(path, f->key, f->value);
+    if (const MetaField* f = get("compresseddata"))
+        compressed = parseBool(path, f->key, f->value);
+    std::optional<long long> compressedSize;
+    if (const MetaField* f = get("compresseddatasize")) {
+        long long n;
+        if (!parseInt(f->value, n) || n <= 0)
+            fail(path,
+                 where(*f) + "CompressedDataSize = " + f->value + "; expected a positive integer");
+        compressedSize = n;
+    }
+    long long headerSize = 0;
+    if (const MetaField* f = get("headersize"))
+        if (!parseInt(f->value, headerSize) || headerSize < -1)
+            fail(path, where(*f) + "HeaderSize = " + f->value + "; expected an integer >= -1");
+
     glm::dvec3 spacing(1.0);
-    const auto& sp = elementSpacing ? elementSpacing : elementSize;
+    const MetaField* sp = get("elementspacing") ? get("elementspacing") : get("elementsize");
     if (sp) {
-        if (sp->size() != 3)
-            fail(path, std::string(elementSpacing ? "ElementSpacing" : "ElementSize") + " has " +
-                           std::to_string(sp->size()) + " values; NDims 3 needs 3");
-        spacing = glm::dvec3((*sp)[0], (*sp)[1], (*sp)[2]);
+        const auto s = parseNumbers(path, sp->key, sp->value, sp->line);
+        if (s.size() != 3)
+            fail(path, sp->key + " has " + std::to_string(s.size()) + " values; NDims 3 needs 3");
+        spacing = glm::dvec3(s[0], s[1], s[2]);
+    }
+    // Placement, as ITK reads it: the i-th triple of TransformMatrix (alias Rotation,
+    // Orientation) is the world (LPS) direction of index axis i; Offset (alias Position, Origin)
+    // is the centre of voxel 0.
+    std::optional<glm::dvec3> axes[3];
+    const MetaField* matrix = get("transformmatrix");
+    for (const char* alias : {"rotation", "orientation"})
+        if (!matrix)
+            matrix = get(alias);
+    if (matrix) {
+        const auto m = parseNumbers(path, matrix->key, matrix->value, matrix->line);
+        if (m.size() != 9)
+            fail(path, where(*matrix) + matrix->key + " has " + std::to_string(m.size()) +
+                           " values; NDims 3 needs 9");
+        for (int i = 0; i < 3; ++i)
+            axes[i] = glm::dvec3(m[3 * i], m[3 * i + 1], m[3 * i + 2]);
+    } else if (const MetaField* f = get("anatomicalorientation")) {
+        const std::string o = f->value;
+        bool ok = o.size() == 3;
+        for (int i = 0; ok && i < 3; ++i)
+            ok = (axes[i] = anatomicalAxis(o[std::size_t(i)])).has_value();
+        if (!ok && toLower(o) != "???")
+            fail(path, where(*f) + "AnatomicalOrientation = " + o +
+                           "; expected three letters from R/L, A/P, I/S (such as RAI)");
+        if (!ok)
+            axes[0] = axes[1] = axes[2] = std::nullopt;
+    }
+    glm::dvec3 origin(0.0);
+    const MetaField* off = get("offset");
+    for (const char* alias : {"position", "origin"})
+        if (!off)
+            off = get(alias);
+    if (off) {
+        const auto o = parseNumbers(path, off->key, off->value, off->line);
+        if (o.size() != 3)
+            fail(path, where(*off) + off->key + " has " + std::to_string(o.size()) +
+                           " values; NDims 3 needs 3");
+        origin = glm::dvec3(o[0], o[1], o[2]);
     }
     const std::uint64_t expected = checkLayout(path, dims.data(), spacing, *type);
 
-    fs::path data = path;
-    std::uint64_t offset = localOffset;
-    if (toLower(*dataFile) != "local") {
-        if (toLower(*dataFile).rfind("list", 0) == 0 || dataFile->find('%') != std::string::npos ||
-            splitWords(*dataFile).size() > 1)
-            fail(path, "ElementDataFile = " + *dataFile +
-                           ": multi-file data (LIST or a pattern) is not supported; expected LOCAL "
-                           "or one file name");
-        data = besideHeader(path, *dataFile);
-        offset = 0;
-        const std::uint64_t dsize = fileSize(data, path);
-        if (headerSize == -1) {
-            if (compressed)
-                fail(path, "HeaderSize = -1 is not allowed with CompressedData = True");
-            offset = dsize >= expected ? dsize - expected : 0;
-        } else {
-            offset = std::uint64_t(headerSize);
-        }
+    // Data files: LOCAL, one file, LIST [SUBDIM] or FORMAT MIN MAX STEP [SUBDIM].
+    const std::string dataFile = dataField->value;
+    const auto words = splitWords(dataFile);
+    std::vector<fs::path> files;
+    long long subdim = 3;
+    if (words.empty())
+        fail(path, where(*dataField) + "ElementDataFile is empty");
+    if (toLower(words[0]) == "list") {
+        if (words.size() > 2)
+            fail(path,
+                 where(*dataField) + "ElementDataFile = " + dataFile + ": expected LIST [SUBDIM]");
+        subdim = words.size() == 2 ? *parseSubdim(path, "ElementDataFile", words[1]) : 2;
+        if (listedFiles.empty())
+            fail(path, where(*dataField) + "ElementDataFile = LIST, but no file names follow it");
+        for (const auto& n : listedFiles)
+            files.push_back(besideHeader(path, n));
+    } else if (dataFile.find('%') != std::string::npos && words.size() >= 3) {
+        long long lo, hi, step = 1;
+        if (words.size() > 5 || !parseInt(words[1], lo) || !parseInt(words[2], hi) ||
+            (words.size() >= 4 && !parseInt(words[3], step)))
+            fail(path, where(*dataField) + "ElementDataFile = " + dataFile +
+                           ": expected FORMAT MIN MAX [STEP [SUBDIM]]");
+        subdim = words.size() == 5 ? *parseSubdim(path, "ElementDataFile", words[4]) : 2;
+        for (const auto& n : expandPattern(path, "ElementDataFile", words[0], lo, hi, step))
+            files.push_back(besideHeader(path, n));
+    } else if (toLower(dataFile) != "local") {
+        files.push_back(besideHeader(path, dataFile));
     }
+    if (compressed && files.size() > 1)
+        fail(path, "CompressedData = True with " + std::to_string(files.size()) +
+                       " data files is not supported; expected one compressed file or LOCAL");
 
     std::vector<std::uint8_t> bytes;
-    if (!compressed) {
-        bytes = readExactRaw(data, offset, expected, path);
-    } else {
+    if (files.size() <= 1) {
+        const fs::path data = files.empty() ? path : files[0];
         const std::uint64_t dsize = fileSize(data, path);
-        const std::uint64_t available = dsize > offset ? dsize - offset : 0;
-        std::uint64_t count = available;
-        if (compressedSize) {
-            if (std::uint64_t(*compressedSize) > available)
-                fail(path, "data is truncated: CompressedDataSize = " +
-                               std::to_string(*compressedSize) + " but " + data.string() +
-                               " holds " + std::to_string(available) + " bytes of data");
-            count = std::uint64_t(*compressedSize);
+        std::uint64_t offset = localOffset;
+        if (!files.empty()) {
+            if (headerSize == -1) {
+                if (compressed)
+                    fail(path, "HeaderSize = -1 is not allowed with CompressedData = True");
+                offset = dsize >= expected ? dsize - expected : 0;
+            } else {
+                offset = std::uint64_t(headerSize);
+            }
         }
-        if (count == 0)
-            fail(path, "data is truncated: no compressed data in " + data.string());
-        const auto zbytes = readBytes(data, offset, count, path);
-        bytes = inflateBytes(zbytes, false, 0, expected, path, data);
+        if (!compressed) {
+            bytes = readExactRaw(data, offset, expected, path);
+        } else {
+            // CompressedDataSize is often missing or wrong (writers that patch it in later): the
+            // zlib stream itself says where it ends, so it is read to its end and the size is
+            // only checked against it.
+            if (offset >= dsize)
+                fail(path, "data is truncated: no compressed data in " + data.string());
+            const auto zbytes = readBytes(data, offset, dsize - offset, path);
+            ByteWindow window(0, expected, path, "the zlib stream in " + data.string());
+            const std::uint64_t used = decodeStream(zbytes, Codec::Zlib, window, path, data);
+            bytes = window.take();
+            if (compressedSize && std::uint64_t(*compressedSize) != used)
+                std::cerr << "keylight: warning: " << path.string()
+                          << ": CompressedDataSize = " << *compressedSize
+                          << " but the zlib stream in " << data.string() << " is " << used
+                          << " bytes long; the stream was read to its end\n";
+        }
+    } else {
+        const std::uint64_t each = bytesPerFile(path, dims.data(), *type, subdim, files.size());
+        for (const auto& file : files) {
+            const std::uint64_t dsize = fileSize(file, path);
+            const std::uint64_t offset =
+                headerSize == -1 ? (dsize >= each ? dsize - each : 0) : std::uint64_t(headerSize);
+            auto piece = readExactRaw(file, offset, each, path);
+            bytes.insert(bytes.end(), piece.begin(), piece.end());
+        }
     }
-    return finish(path, dims.data(), spacing, *type, std::move(bytes), bigEndian);
+    RawVolume v = finish(path, dims.data(), spacing, *type, std::move(bytes), bigEndian);
+    if (axes[0]) {
+        glm::dvec3 dirs[3];
+        for (int i = 0; i < 3; ++i)
+            dirs[i] = *axes[i] * spacing[i];
+        placeInWorld(v, dirs, origin, path, matrix ? matrix->key : "AnatomicalOrientation");
+        v.space = "LPS";
+    } else {
+        v.origin = origin;
+    }
+    return v;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -938,8 +1629,22 @@ void writeNrrd(const fs::path& path, const RawVolume& volume, Compression compre
       << "# written by keylight\n"
       << "type: " << nrrdTypeName(volume.type) << "\n"
       << "dimension: 3\n"
-      << "sizes: " << joinDims(volume.dims) << "\n"
-      << "spacings: " << joinSpacing(volume.spacing) << "\n";
+      << "sizes: " << joinDims(volume.dims) << "\n";
+    if (volume.space.empty()) {
+        h << "spacings: " << joinSpacing(volume.spacing) << "\n";
+    } else {
+        // Voxels are held with index axis k along +world axis k, so the directions are diagonal.
+        const std::string sp = volume.space == "LPS"           ? "space: left-posterior-superior"
+                               : volume.space == "scanner-xyz" ? "space: scanner-xyz"
+                               : volume.space == "3d-right-handed" ? "space: 3D-right-handed"
+                               : volume.space == "3d-left-handed"  ? "space: 3D-left-handed"
+                                                                   : "space dimension: 3";
+        const auto& s = volume.spacing;
+        const auto& o = volume.origin;
+        h << sp << "\nspace directions: (" << formatDouble(s.x) << ",0,0) (0," << formatDouble(s.y)
+          << ",0) (0,0," << formatDouble(s.z) << ")\nspace origin: (" << formatDouble(o.x) << ","
+          << formatDouble(o.y) << "," << formatDouble(o.z) << ")\n";
+    }
     if (voxelSize(volume.type) > 1)
         h << "endian: " << (hostIsBigEndian() ? "big" : "little") << "\n";
     h << "encoding: " << (gzip ? "gzip" : "raw") << "\n";
@@ -981,7 +1686,7 @@ void writeMetaImage(const fs::path& path, const RawVolume& volume, Compression c
     if (compressed)
         h << "CompressedDataSize = " << packed.size() << "\n";
     h << "TransformMatrix = 1 0 0 0 1 0 0 0 1\n"
-      << "Offset = 0 0 0\n"
+      << "Offset = " << joinSpacing(volume.origin) << "\n"
       << "CenterOfRotation = 0 0 0\n"
       << "AnatomicalOrientation = RAI\n"
       << "ElementSpacing = " << joinSpacing(volume.spacing) << "\n"

@@ -12,6 +12,7 @@ packages=(
   opencl-c-headers opencl-clhpp-headers ocl-icd-opencl-dev clinfo
   pocl-opencl-icd                                 # OpenCL on the CPU where there is no GPU
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
+  libbz2-dev                                      # bzip2-encoded NRRD
   libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
   xvfb xauth libgl1-mesa-dri                      # headless viewer tests
 )

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -39,7 +41,8 @@ template <typename T> void store(std::vector<std::uint8_t>& bytes, std::size_t i
 }
 
 /// A volume whose every voxel differs from its neighbours and whose values use the type's range
-/// (negative for int16, fractions for float), so a swapped axis or byte shows.
+/// (negative for the signed types, fractions for float, beyond float's range for float64), so a
+/// swapped axis or byte shows.
 inline RawVolume makeTestVolume(VoxelType type, glm::ivec3 dims = {5, 4, 3},
                                 glm::dvec3 spacing = {0.5, 1.9532, 2.5}) {
     RawVolume v;
@@ -62,10 +65,29 @@ inline RawVolume makeTestVolume(VoxelType type, glm::ivec3 dims = {5, 4, 3},
         case VoxelType::Float32:
             store<float>(v.bytes, i, float(i) * 0.37f - 3.1f);
             break;
+        case VoxelType::Int8:
+            store<std::int8_t>(v.bytes, i, std::int8_t(int(i * 37 % 256) - 128));
+            break;
+        case VoxelType::Int32:
+            store<std::int32_t>(v.bytes, i, std::int32_t(int(i) * 19088743 - 2000000000));
+            break;
+        case VoxelType::UInt32:
+            store<std::uint32_t>(v.bytes, i, std::uint32_t(i * 75913 + 4000000000u));
+            break;
+        case VoxelType::Float64:
+            store<double>(v.bytes, i, double(i) * 1.0000000001e-3 - 1e200 * double(i % 2));
+            break;
         }
     }
     return v;
 }
+
+/// Captures std::cerr (the readers' warnings) while it lives.
+struct CerrCapture {
+    std::ostringstream text;
+    std::streambuf* old = std::cerr.rdbuf(text.rdbuf());
+    ~CerrCapture() { std::cerr.rdbuf(old); }
+};
 
 /// Runs f and requires an InputError whose message contains every word (the file name among
 /// them), printing the message either way.

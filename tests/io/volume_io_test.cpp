@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
+#include <sstream>
 #include <zlib.h>
 
 using namespace keylight;
@@ -15,9 +17,6 @@ using namespace keylight::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-const VoxelType kTypes[] = {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16,
-                            VoxelType::Float32};
 
 void requireSame(const RawVolume& a, const RawVolume& b) {
     CHECK(a.dims == b.dims);
@@ -78,7 +77,7 @@ TEST_CASE("every format round-trips every voxel type bit for bit", "[io][roundtr
         {"mhd", ".mhd", false, Compression::None},
         {"mhd-zlib", ".mhd", false, Compression::Gzip},
     };
-    for (VoxelType type : kTypes) {
+    for (VoxelType type : kVoxelTypes) {
         const RawVolume original = makeTestVolume(type, {7, 5, 3}, {0.5, 1.9532, 2.5000001});
         for (const auto& fmt : formats) {
             INFO(fmt.name << " " << voxelTypeName(type));
@@ -161,11 +160,12 @@ TEST_CASE("NRRD header features", "[io][nrrd]") {
     const RawVolume v = makeTestVolume(VoxelType::Int16);
 
     SECTION("space directions give the spacing as vector norms; harmless fields are ignored") {
+        CerrCapture err; // the 53-degree oblique x axis is warned about (volume_formats_test)
         writeBytes(dir / "data.raw", v.bytes);
         writeText(dir / "dirs.nhdr",
                   "NRRD0005\n# a comment\ntype: signed short int\ndimension: 3\n"
                   "space: left-posterior-superior\nsizes: 5 4 3\n"
-                  "space directions: (0.3,0.4,0) (0, 1.9532,0) (0,0,-2.5)\n"
+                  "space directions: (0.3,0.4,0) (0, 1.9532,0) (0,0,2.5)\n"
                   "kinds: domain domain domain\nspace origin: (1,2,3)\nlabels: \"x\" \"y\" \"z\"\n"
                   "space units: \"mm\" \"mm\" \"mm\"\ncontent: test\nmin: -15000\nmax: 20000\n"
                   "old min: 0\nold max: 1\ncenters: cell cell cell\nmeasurement frame: (1,0,0) "
@@ -219,7 +219,7 @@ TEST_CASE("MetaImage header features", "[io][metaimage]") {
         writeText(
             dir / "a.mhd",
             "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = "
-            "False\nCompressedData = False\nTransformMatrix = 0 1 0 1 0 0 0 0 1\nOffset = 1 2 "
+            "False\nCompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 1 2 "
             "3\nCenterOfRotation = 0 0 0\nAnatomicalOrientation = LPS\nElementNumberOfChannels "
             "= 1\nElementSize = 0.5 1.9532 2.5\nDimSize = 5 4 3\nHeaderSize = 8\nModality = "
             "MET_MOD_CT\nElementType = MET_USHORT\nElementDataFile = d.bin\n");
@@ -274,7 +274,7 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
                           {"disagree.mha", "oversized", "expected 80"});
     }
     SECTION("unknown and unsupported NRRD encodings") {
-        for (const char* enc : {"bzip2", "ascii", "hex", "zstd"}) {
+        for (const char* enc : {"zstd", "xz", "lz4"}) {
             const auto f = nhdr(
                 std::string("enc_") + enc,
                 nrrdHeader("ushort", "5 4 3", std::string("encoding: ") + enc + "\n"), v.bytes);
@@ -283,7 +283,7 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
         }
     }
     SECTION("unsupported NRRD types") {
-        for (const char* type : {"int32", "double", "signed char", "uint"}) {
+        for (const char* type : {"int64", "uint64", "long long", "block"}) {
             const auto f = nhdr("type", nrrdHeader(type, "5 4 3", good), v.bytes);
             requireInputError([&] { readVolume(f); }, {"type.nhdr", "type", type, "supported"});
             fs::remove(f);
@@ -293,9 +293,9 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
     SECTION("unsupported MetaImage element type and ASCII data") {
         writeBytes(
             dir / "double.mha", v.bytes,
-            "NDims = 3\nDimSize = 5 4 3\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n");
+            "NDims = 3\nDimSize = 5 4 3\nElementType = MET_ULONG_LONG\nElementDataFile = LOCAL\n");
         requireInputError([&] { readVolume(dir / "double.mha"); },
-                          {"double.mha", "ElementType", "MET_DOUBLE", "MET_FLOAT"});
+                          {"double.mha", "ElementType", "MET_ULONG_LONG", "MET_FLOAT"});
         writeBytes(dir / "ascii.mha", v.bytes,
                    "NDims = 3\nBinaryData = False\nDimSize = 5 4 3\nElementType = MET_USHORT\n"
                    "ElementDataFile = LOCAL\n");
@@ -326,7 +326,7 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
         requireInputError([&] { readVolume(dir / "gzlong.nrrd"); },
                           {"gzlong.nrrd", "oversized", "120"});
     }
-    SECTION("corrupt zlib in MetaImage, and CompressedDataSize beyond the file") {
+    SECTION("corrupt zlib in MetaImage, and a cut stream with CompressedDataSize beyond the file") {
         auto z = compress(v.bytes, false);
         z[0] = 0x12; // not a zlib header
         writeBytes(dir / "corrupt.mha", z,
@@ -334,12 +334,14 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
                    "ElementDataFile = LOCAL\n");
         requireInputError([&] { readVolume(dir / "corrupt.mha"); },
                           {"corrupt.mha", "corrupt zlib"});
+        auto cut = compress(v.bytes, false);
+        cut.resize(cut.size() / 2);
         writeBytes(
-            dir / "zsize.mha", compress(v.bytes, false),
+            dir / "zsize.mha", cut,
             "NDims = 3\nDimSize = 5 4 3\nCompressedData = True\nCompressedDataSize = 100000\n"
             "ElementType = MET_USHORT\nElementDataFile = LOCAL\n");
         requireInputError([&] { readVolume(dir / "zsize.mha"); },
-                          {"zsize.mha", "CompressedDataSize", "truncated"});
+                          {"zsize.mha", "zlib", "truncated"});
     }
     SECTION("zero and negative dimensions") {
         const auto zero = nhdr("zero", nrrdHeader("ushort", "5 0 3", good), v.bytes);
@@ -434,7 +436,7 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
     SECTION("multi-file data, non-spatial axes and multi-channel MetaImage") {
         const auto list = nhdr("list", nrrdHeader("ushort", "5 4 3", good), v.bytes);
         writeText(list, nrrdHeader("ushort", "5 4 3", good + "data file: LIST\n"));
-        requireInputError([&] { readVolume(list); }, {"list.nhdr", "LIST", "not supported"});
+        requireInputError([&] { readVolume(list); }, {"list.nhdr", "LIST", "no file names"});
         const auto none = nhdr("none",
                                nrrdHeader("ushort", "5 4 3",
                                           "space directions: none (1,0,0) (0,1,0)\n"

@@ -26,13 +26,19 @@ RawVolume volumeOf(VoxelType type, const std::vector<T>& values, glm::ivec3 dims
 } // namespace
 
 TEST_CASE("voxel type names and sizes", "[volume]") {
-    for (VoxelType t : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32})
+    for (VoxelType t : kVoxelTypes)
         CHECK(parseVoxelType(voxelTypeName(t)) == t);
+    CHECK(voxelTypeList() == "int8, uint8, int16, uint16, int32, uint32, float32, float64");
+    CHECK(voxelSize(VoxelType::Int8) == 1);
+    CHECK(voxelSize(VoxelType::Int32) == 4);
+    CHECK(voxelSize(VoxelType::UInt32) == 4);
+    CHECK(voxelSize(VoxelType::Float64) == 8);
     CHECK(voxelSize(VoxelType::UInt8) == 1);
     CHECK(voxelSize(VoxelType::UInt16) == 2);
     CHECK(voxelSize(VoxelType::Int16) == 2);
     CHECK(voxelSize(VoxelType::Float32) == 4);
     CHECK_FALSE(parseVoxelType("double"));
+    CHECK_FALSE(parseVoxelType("int64"));
     CHECK_FALSE(parseVoxelType(""));
 }
 
@@ -41,6 +47,116 @@ TEST_CASE("RawVolume::value reads every type", "[volume]") {
     CHECK(volumeOf<std::uint16_t>(VoxelType::UInt16, {65535, 7}, {2, 1, 1}).value(0) == 65535.0);
     CHECK(volumeOf<float>(VoxelType::Float32, {0.25f, 7}, {2, 1, 1}).value(0) == 0.25);
     CHECK(volumeOf<std::uint8_t>(VoxelType::UInt8, {200, 7}, {2, 1, 1}).value(0) == 200.0);
+    CHECK(volumeOf<std::int8_t>(VoxelType::Int8, {-128, 7}, {2, 1, 1}).value(0) == -128.0);
+    CHECK(volumeOf<std::int32_t>(VoxelType::Int32, {-2147483647 - 1, 7}, {2, 1, 1}).value(0) ==
+          -2147483648.0);
+    CHECK(volumeOf<std::uint32_t>(VoxelType::UInt32, {4294967295u, 7}, {2, 1, 1}).value(0) ==
+          4294967295.0);
+    CHECK(volumeOf<double>(VoxelType::Float64, {1e300, 7}, {2, 1, 1}).value(0) == 1e300);
+}
+
+TEST_CASE("normalize the wide types: their min..max, computed in double, stored as float",
+          "[volume][M2]") {
+    // int32 label map with large ids: the window is the data's min..max, exactly.
+    const auto i32 = volumeOf<std::int32_t>(
+        VoxelType::Int32, {-2147483647 - 1, 0, 2147483647, 1073741824}, {2, 2, 1});
+    const Volume a = normalize(i32);
+    CHECK(a.windowLo == -2147483648.0);
+    CHECK(a.windowHi == 2147483647.0);
+    CHECK(a.windowFromData);
+    CHECK(a.f[0] == 0.0f);
+    CHECK(a.f[2] == 1.0f);
+    CHECK(a.f[1] == float(2147483648.0 / 4294967295.0));
+    CHECK(a.f[3] == float(3221225472.0 / 4294967295.0));
+
+    // uint32 near the top of its range: 24 bits of the window survive in float, so values one
+    // apart in a 2^32-wide window round together (the stated precision), but an 8-bit step shows.
+    const auto u32 = volumeOf<std::uint32_t>(
+        VoxelType::UInt32, {0u, 4294967295u, 4000000000u, 4000000001u, 4000000256u, 7u}, {3, 2, 1});
+    const Volume b = normalize(u32);
+    CHECK(b.windowHi == 4294967295.0);
+    CHECK(b.f[2] == b.f[3]);
+    CHECK(b.f[4] > b.f[2]);
+    CHECK(std::fabs(double(b.f[2]) - 4000000000.0 / 4294967295.0) < 6e-8);
+
+    // int8: negative values.
+    const Volume c =
+        normalize(volumeOf<std::int8_t>(VoxelType::Int8, {-128, 127, 0, -1}, {4, 1, 1}));
+    CHECK(c.windowLo == -128.0);
+    CHECK(c.windowHi == 127.0);
+    CHECK(c.f[2] == float(128.0 / 255.0));
+
+    // float64 beyond float's range, and a window as wide as double allows (hi - lo overflows).
+    const Volume d =
+        normalize(volumeOf<double>(VoxelType::Float64, {-1e300, 1e300, 0.0, 5e299}, {4, 1, 1}));
+    CHECK(d.f[0] == 0.0f);
+    CHECK(d.f[1] == 1.0f);
+    CHECK(d.f[2] == 0.5f);
+    CHECK(d.f[3] == 0.75f);
+    const double big = std::numeric_limits<double>::max();
+    const Volume e = normalize(volumeOf<double>(VoxelType::Float64, {-big, big, 0.0}, {3, 1, 1}));
+    CHECK(e.f[0] == 0.0f);
+    CHECK(e.f[1] == 1.0f);
+    CHECK(e.f[2] == 0.5f);
+}
+
+TEST_CASE("a float64 NaN or infinite voxel is an input error naming it", "[volume][M2]") {
+    std::vector<double> values(24, 1.5);
+    values[13] = std::numeric_limits<double>::quiet_NaN();
+    requireInputError(
+        [&] {
+            normalize(volumeOf<double>(VoxelType::Float64, values, {3, 4, 2}));
+        },
+        {"memory_test.nrrd", "NaN", "x 1, y 0, z 1"});
+    values[13] = std::numeric_limits<double>::infinity();
+    requireInputError(
+        [&] {
+            normalize(volumeOf<double>(VoxelType::Float64, values, {3, 4, 2}));
+        },
+        {"memory_test.nrrd", "infinite"});
+}
+
+TEST_CASE("uint8 masks and label maps get their min..max, not /255", "[volume][M2][window]") {
+    // A 0/1 mask: with /255 it would be f in {0, 1/255}, blank under any ordinary transfer
+    // function.
+    std::vector<std::uint8_t> mask(64, 0);
+    for (std::size_t i = 20; i < 40; ++i)
+        mask[i] = 1;
+    const Volume m = normalize(volumeOf(VoxelType::UInt8, mask, {4, 4, 4}));
+    CHECK(m.windowLo == 0.0);
+    CHECK(m.windowHi == 1.0);
+    CHECK(m.windowFromData);
+    CHECK(m.f[0] == 0.0f);
+    CHECK(m.f[25] == 1.0f);
+
+    // Labels 3, 7, 200: at most kFewValues distinct values -> 3..200.
+    std::vector<std::uint8_t> labels(64, 3);
+    labels[5] = 7;
+    labels[6] = 200;
+    const Volume l = normalize(volumeOf(VoxelType::UInt8, labels, {4, 4, 4}));
+    CHECK(l.windowLo == 3.0);
+    CHECK(l.windowHi == 200.0);
+    CHECK(l.f[5] == float(4.0 / 197.0));
+
+    // kFewValues distinct values still count as few; one more is an image: /255.
+    std::vector<std::uint8_t> few(64, 10);
+    for (int i = 0; i < kFewValues; ++i)
+        few[std::size_t(i)] = std::uint8_t(10 + i);
+    CHECK(normalize(volumeOf(VoxelType::UInt8, few, {4, 4, 4})).windowLo == 10.0);
+    few[std::size_t(kFewValues)] = 250;
+    const Volume img = normalize(volumeOf(VoxelType::UInt8, few, {4, 4, 4}));
+    CHECK(img.windowLo == 0.0);
+    CHECK(img.windowHi == 255.0);
+    CHECK_FALSE(img.windowFromData);
+
+    // A constant uint8 volume keeps /255 (one value is not a mask), and --window still wins.
+    const Volume k =
+        normalize(volumeOf(VoxelType::UInt8, std::vector<std::uint8_t>(8, 9), {2, 2, 2}));
+    CHECK(k.windowHi == 255.0);
+    CHECK(k.f[0] == float(9.0 / 255.0));
+    const Volume w = normalize(volumeOf(VoxelType::UInt8, mask, {4, 4, 4}), glm::dvec2(0.0, 255.0));
+    CHECK(w.f[25] == float(1.0 / 255.0));
+    CHECK_FALSE(w.windowFromData);
 }
 
 TEST_CASE("normalize uint8 divides by 255", "[volume][M2]") {
