@@ -633,9 +633,10 @@ std::vector<std::string> expandPattern(const fs::path& header, const std::string
         bad("the file name format holds no %d");
     if (step == 0 || (step > 0 && min > max) || (step < 0 && min < max))
         bad("STEP must be non-zero and lead from MIN to MAX");
-    const long long count = (max - min) / step + 1;
+    // In 128 bits: MAX - MIN of two extreme 64-bit values overflows.
+    const __int128 count = (__int128(max) - __int128(min)) / step + 1;
     if (count > (1 << 20))
-        bad(std::to_string(count) + " files; at most 2^20 are supported");
+        bad("more than 2^20 files; at most 2^20 are supported");
     std::vector<std::string> names;
     for (long long k = 0; k < count; ++k) {
         const long long v = min + k * step;

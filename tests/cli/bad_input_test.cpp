@@ -111,12 +111,45 @@ void makeInputs() {
               "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"
               "data file: missing.raw\n");
     writeFile(d / "unknown_field.nrrd", nrrd(kNrrdU8 + "frobnication: 3\n"), ramp(64));
+    writeFile(d / "enc_zstd.nrrd",
+              nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: zstd\n"), ramp(64));
     writeFile(d / "enc_bzip2.nrrd",
               nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: bzip2\n"), ramp(64));
     writeFile(d / "enc_ascii.nrrd",
               nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: ascii\n"), {});
-    writeFile(d / "type_double.nrrd",
-              nrrd("type: double\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"), ramp(512));
+    {
+        std::string text;
+        for (int i = 0; i < 64; ++i)
+            text += i == 37 ? "300 " : std::to_string(i) + " ";
+        writeFile(d / "ascii_range.nrrd",
+                  nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: ascii\n") + text);
+    }
+    writeFile(d / "ascii_skip.nrrd",
+              nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: text\nbyte skip: -1\n"), {});
+    writeFile(d / "type_int64.nrrd",
+              nrrd("type: int64\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n"), ramp(512));
+    writeFile(d / "kind_rgb.nrrd",
+              nrrd("type: uchar\ndimension: 3\nsizes: 3 3 5\nkinds: RGB-color domain domain\n"
+                   "encoding: raw\n"),
+              ramp(45));
+    writeFile(d / "kind_vector.nrrd",
+              nrrd("type: float\ndimension: 3\nsizes: 4 4 3\nkinds: domain domain 3-vector\n"
+                   "encoding: raw\n"),
+              ramp(192));
+    writeFile(d / "dim2_dirs.nrrd",
+              nrrd("type: uchar\ndimension: 2\nsizes: 8 8\nspace: left-posterior-superior\n"
+                   "space directions: (1,0,0) (0,1,0)\nencoding: raw\n"),
+              ramp(64));
+    writeFile(d / "dim1.nrrd", nrrd("type: uchar\ndimension: 1\nsizes: 64\nencoding: raw\n"),
+              ramp(64));
+    writeFile(d / "multi_missing.nhdr",
+              "NRRD0004\n" + kNrrdU8 + "data file: slice%03d.raw 1 4 1\n");
+    writeFile(d / "multi_count.nhdr", "NRRD0004\n" + kNrrdU8 + "data file: LIST\nv999.raw\n");
+    writeFile(d / "multi_nod.nhdr", "NRRD0004\n" + kNrrdU8 + "data file: slice%s.raw 1 4 1\n");
+    writeFile(d / "space_time.nrrd", nrrd(kNrrdU8 + "space: right-anterior-superior-time\n"),
+              ramp(64));
+    writeFile(d / "dirs_flat.nrrd",
+              nrrd(kNrrdU8 + "space: LPS\nspace directions: (1,0,0) (1,0,0) (0,0,1)\n"), ramp(64));
     writeFile(d / "dim4.nrrd", nrrd("type: uchar\ndimension: 4\nsizes: 4 4 4 1\nencoding: raw\n"),
               ramp(64));
     writeFile(d / "size0.nrrd", nrrd("type: uchar\ndimension: 3\nsizes: 0 4 4\nencoding: raw\n"),
@@ -167,8 +200,14 @@ void makeInputs() {
               {});
 
     // MetaImage
-    writeFile(d / "met_double.mha",
-              mhd("NDims = 3\nDimSize = 4 4 4\nElementType = MET_DOUBLE\n") + "", ramp(512));
+    writeFile(d / "met_longlong.mha",
+              mhd("NDims = 3\nDimSize = 4 4 4\nElementType = MET_LONG_LONG\n") + "", ramp(512));
+    writeFile(d / "ndims4.mha",
+              mhd("NDims = 4\nDimSize = 4 4 2 2\nElementType = MET_UCHAR_ARRAY\n"), ramp(64));
+    writeFile(d / "met_pattern.mhd", mhd(kMhdU8, "slice%d.raw 1 4 1"));
+    writeFile(d / "met_zlist.mhd",
+              mhd(kMhdU8 + "CompressedData = True\n", "LIST\na.z\nb.z\nc.z\nd.z"));
+    writeFile(d / "met_orient.mha", mhd(kMhdU8 + "AnatomicalOrientation = XYZ\n"), ramp(64));
     writeFile(d / "ndims2.mha", mhd("NDims = 2\nDimSize = 4 4\nElementType = MET_UCHAR\n"),
               ramp(16));
     writeFile(d / "dimsize0.mha", mhd("NDims = 3\nDimSize = 4 0 4\nElementType = MET_UCHAR\n"),
@@ -187,8 +226,12 @@ void makeInputs() {
     writeFile(d / "missing_data.mhd", mhd(kMhdU8, "missing.raw"));
     writeFile(d / "zcorrupt.mha", mhd(kMhdU8 + "CompressedData = True\n"),
               Bytes{0x78, 0x9c, 0xde, 0xad, 0xbe, 0xef, 0x01, 0x02, 0x03});
-    writeFile(d / "zsize.mha", mhd(kMhdU8 + "CompressedData = True\nCompressedDataSize = 100000\n"),
-              gzipBytes(ramp(64), false));
+    {
+        Bytes z = gzipBytes(ramp(64), false);
+        z.resize(z.size() / 2);
+        writeFile(d / "zsize.mha",
+                  mhd(kMhdU8 + "CompressedData = True\nCompressedDataSize = 100000\n"), z);
+    }
     writeFile(d / "badbool.mha", mhd(kMhdU8 + "CompressedData = Maybe\n"), ramp(64));
     writeFile(d / "badline.mha", "ObjectType = Image\nthis line has no equals sign\n");
 
@@ -342,8 +385,11 @@ TEST_CASE("raw files with a bad layout or bad voxels", "[cli]") {
              rawArgs("v1000.raw", {"--dims", "1048576,1048576,1048576", "--type", "float32"}),
              {"v1000.raw", "truncated"}},
             {"--type unknown",
-             rawArgs("v1000.raw", {"--dims", "10,10,10", "--type", "uint32"}),
-             {"--type", "uint8, uint16, int16 or float32"}},
+             rawArgs("v1000.raw", {"--dims", "10,10,10", "--type", "int64"}),
+             {"--type", "int8, uint8, int16, uint16, int32, uint32, float32, float64"}},
+            {"--type float64 of the wrong size",
+             rawArgs("v1000.raw", {"--dims", "10,10,10", "--type", "float64"}),
+             {"v1000.raw", "truncated", "8000"}},
             {"--spacing zero", rawArgs("v1000.raw", with({"--spacing", "0,1,1"})), {"--spacing"}},
             {"--spacing negative",
              rawArgs("v1000.raw", with({"--spacing", "1,-1,1"})),
@@ -378,10 +424,29 @@ TEST_CASE("NRRD files with unsupported or inconsistent headers", "[cli]") {
                      {"truncated", "80", "detached.raw"}),
             nrrdCase("detached data file missing", "nodata.nhdr", {"missing.raw", "not exist"}),
             nrrdCase("unknown field", "unknown_field.nrrd", {"frobnication", "unknown field"}),
-            nrrdCase("encoding bzip2", "enc_bzip2.nrrd", {"bzip2", "raw, gzip"}),
-            nrrdCase("encoding ascii", "enc_ascii.nrrd", {"ascii", "raw, gzip"}),
-            nrrdCase("type double", "type_double.nrrd", {"double", "supported types"}),
-            nrrdCase("dimension 4", "dim4.nrrd", {"dimension", "3"}),
+            nrrdCase("encoding zstd", "enc_zstd.nrrd", {"zstd", "raw, gzip (gz), bzip2"}),
+            nrrdCase("bzip2 encoding of data that is not bzip2", "enc_bzip2.nrrd",
+                     {"corrupt bzip2"}),
+            nrrdCase("ascii encoding without data", "enc_ascii.nrrd", {"truncated"}),
+            nrrdCase("ascii value out of the type's range", "ascii_range.nrrd",
+                     {"value 38", "300", "range"}),
+            nrrdCase("text encoding with byte skip -1", "ascii_skip.nrrd",
+                     {"byte skip -1", "ascii"}),
+            nrrdCase("type int64", "type_int64.nrrd", {"int64", "supported types"}),
+            nrrdCase("RGB-color axis", "kind_rgb.nrrd", {"axis 0", "RGB-color", "scalar"}),
+            nrrdCase("3-vector axis", "kind_vector.nrrd", {"axis 2", "3-vector", "scalar"}),
+            nrrdCase("dimension 4", "dim4.nrrd", {"dimension 4", "3"}),
+            nrrdCase("2-D with space directions: refused on its dimension", "dim2_dirs.nrrd",
+                     {"dimension 2", "3D"}),
+            nrrdCase("dimension 1", "dim1.nrrd", {"dimension 1", "3D"}),
+            nrrdCase("multi-file data with a missing file", "multi_missing.nhdr",
+                     {"slice001.raw", "does not exist"}),
+            nrrdCase("LIST of fewer files than slices", "multi_count.nhdr",
+                     {"1 data files", "4 pieces"}),
+            nrrdCase("file pattern without %d", "multi_nod.nhdr", {"%d"}),
+            nrrdCase("space with a time axis", "space_time.nrrd", {"time", "3-D"}),
+            nrrdCase("linearly dependent space directions", "dirs_flat.nrrd",
+                     {"space directions", "linearly dependent"}),
             nrrdCase("size zero", "size0.nrrd", {"size along x is 0", "> 0"}),
             nrrdCase("size negative", "sizeneg.nrrd", {"size along y is -4", "> 0"}),
             nrrdCase("sizes overflow 64 bits", "overflow.nrrd", {"overflow"}),
@@ -418,21 +483,27 @@ TEST_CASE("MetaImage files with unsupported or inconsistent headers", "[cli]") {
     gCases += runCases(
         "mhd",
         {
-            mhdCase("MET_DOUBLE", "met_double.mha", {"MET_DOUBLE", "supported"}),
+            mhdCase("MET_LONG_LONG", "met_longlong.mha", {"MET_LONG_LONG", "supported"}),
             mhdCase("NDims 2", "ndims2.mha", {"NDims", "3"}),
+            mhdCase("NDims 4 (refused before its element type)", "ndims4.mha", {"NDims = 4", "3D"}),
+            mhdCase("%d pattern with missing files", "met_pattern.mhd",
+                    {"slice1.raw", "does not exist"}),
+            mhdCase("compressed LIST", "met_zlist.mhd", {"CompressedData", "4 data files"}),
+            mhdCase("AnatomicalOrientation XYZ", "met_orient.mha",
+                    {"AnatomicalOrientation", "XYZ", "R/L"}),
             mhdCase("DimSize zero", "dimsize0.mha", {"size along y is 0"}),
             mhdCase("DimSize overflows 64 bits", "dimsize_overflow.mha", {"overflow"}),
             mhdCase("negative spacing", "spacingneg.mha", {"spacing along z", "> 0"}),
             mhdCase("ASCII data", "ascii.mha", {"BinaryData", "True"}),
             mhdCase("three channels", "channels.mha", {"ElementNumberOfChannels", "1 channel"}),
-            mhdCase("LIST data file", "list.mhd", {"LIST", "not supported"}),
+            mhdCase("LIST without file names", "list.mhd", {"LIST", "no file names"}),
             mhdCase("no ElementDataFile", "nodatafile.mha", {"binary data", "ElementDataFile"}),
             mhdCase("data truncated", "trunc.mha", {"truncated", "64"}),
             mhdCase("data oversized", "over.mha", {"oversized", "64"}),
             mhdCase("data file missing", "missing_data.mhd", {"missing.raw", "not exist"}),
             mhdCase("corrupt zlib", "zcorrupt.mha", {"zlib"}),
-            mhdCase("CompressedDataSize beyond the file", "zsize.mha",
-                    {"CompressedDataSize", "truncated"}),
+            mhdCase("cut zlib stream, CompressedDataSize beyond the file", "zsize.mha",
+                    {"zlib", "truncated"}),
             mhdCase("CompressedData = Maybe", "badbool.mha", {"Maybe", "True or False"}),
             mhdCase("line without '='", "badline.mha", {"line 2", "Key = Value"}),
         });
