@@ -1046,8 +1046,8 @@ RawVolume readNrrd(const fs::path& path) {
         field.erase(std::remove(field.begin(), field.end(), ' '), field.end());
         const std::string value = trim(line.substr(colon + 1));
         fields[field] = {name, value, lineNo};
-        if (field == "datafile" &&
-            toLower(splitWords(value).empty() ? "" : splitWords(value)[0]) == "list")
+        const auto words = splitWords(value);
+        if (field == "datafile" && !words.empty() && toLower(words[0]) == "list")
             list = true;
     }
     const auto get = [&](const char* name) -> const HeaderField* {
@@ -1067,10 +1067,11 @@ RawVolume readNrrd(const fs::path& path) {
                        ": only 3D volumes are supported (expected 'dimension: 3'; a 2-D image, "
                        "a 4-D series or a multi-component volume cannot be rendered)");
 
+    // Fields read below ("block size" goes with type block, which is refused by name).
     static const std::set<std::string> known = {
         "dimension", "type",           "sizes",       "spacings", "spacedirections",
         "space",     "spacedimension", "spaceorigin", "kinds",    "endian",
-        "encoding",  "byteskip",       "lineskip",    "datafile"};
+        "encoding",  "byteskip",       "lineskip",    "datafile", "blocksize"};
     for (const auto& [name, f] : fields) {
         bool harmless = false;
         for (const auto& h : harmlessNrrdFields()) {
@@ -1568,10 +1569,10 @@ RawVolume readMetaImage(const fs::path& path) {
         for (int i = 0; i < 3; ++i)
             dirs[i] = *axes[i] * spacing[i];
         placeInWorld(v, dirs, origin, path, matrix ? matrix->key : "AnatomicalOrientation");
-        v.space = "LPS";
     } else {
         v.origin = origin;
     }
+    v.space = "LPS"; // MetaImage placement is always in LPS (ITK)
     return v;
 }
 
