@@ -447,8 +447,8 @@ void addRenderCommand(CLI::App& app) {
                     "min..max)")
         ->capture_default_str();
     cmd->add_option("--window", o->window,
-                    "Data window LO,HI mapped to [0, 1] (default: uint8 0,255, "
-                    "else the data's min,max)");
+                    "Data window LO,HI mapped to [0, 1] (default: uint8 0,255 unless it "
+                    "holds at most 16 values, else the data's min,max)");
     cmd->add_option("--dims", o->dims, "Raw file dimensions X,Y,Z");
     cmd->add_option("--type", o->type,
                     "Raw voxel type: int8, uint8, int16, uint16, int32, uint32, float32, float64");

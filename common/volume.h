@@ -38,8 +38,9 @@ struct RawVolume {
     /// World position of the centre of voxel (0, 0, 0) after the reader reordered the voxels so
     /// that index axis k runs along +world axis k (docs/model.md "World space").
     glm::dvec3 origin{0.0};
-    /// The world frame the header named ("LPS" after converting RAS/LAS, or the file's own
-    /// "scanner-xyz" frame), empty when the header gave no orientation.
+    /// The world frame: "LPS" (MetaImage; NRRD LPS, RAS or LAS converted), NRRD's own
+    /// "scanner-xyz", "3d-right-handed", "3d-left-handed", or "unnamed"/"space dimension 3";
+    /// empty when the header gave no orientation (raw files, NRRD with spacings only).
     std::string space;
 
     std::size_t voxelCount() const {
