@@ -658,3 +658,24 @@ TEST_CASE("writers record the world placement and read it back", "[io][orientati
         CHECK(b.space == "LPS");
     }
 }
+
+TEST_CASE("a uint8 0/1 mask file renders visibly under the default window", "[io][window]") {
+    const fs::path dir = scratchDir("io_formats_mask_render");
+    RawVolume mask;
+    mask.dims = {12, 12, 12};
+    mask.type = VoxelType::UInt8;
+    mask.bytes.assign(mask.voxelCount(), 0);
+    for (int z = 0; z < 12; ++z)
+        for (int y = 0; y < 12; ++y)
+            for (int x = 0; x < 12; ++x)
+                if ((x - 5.5) * (x - 5.5) + (y - 5.5) * (y - 5.5) + (z - 5.5) * (z - 5.5) < 16)
+                    mask.bytes[std::size_t((z * 12 + y) * 12 + x)] = 1;
+    writeNrrd(dir / "mask.nrrd", mask, Compression::Gzip);
+    RawVolume empty = mask;
+    std::fill(empty.bytes.begin(), empty.bytes.end(), std::uint8_t(0));
+    const Image shown = renderSmall(readVolume(dir / "mask.nrrd"));
+    const Image blank = renderSmall(empty);
+    const DiffMetrics d = compareImages(shown, blank);
+    std::printf("mask: max abs difference to an empty volume's image %g\n", d.maxAbs);
+    CHECK(d.maxAbs > 0.2);
+}
