@@ -44,6 +44,11 @@ add_subdirectory(host)
 add_subdirectory(viewer) # optional: configures nothing when GLFW or ImGui is missing
 add_subdirectory(app)
 add_subdirectory(bench)
+# The libraries go into the Python module and into other projects' shared libraries too.
+set_target_properties(keylight_common keylight_kernels keylight_host keylight_compare
+  keylight_reference keylight_cli PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(python) # optional: configures nothing when pybind11 or the Python headers are missing
+include(cmake/install.cmake) # cmake --install: headers, libraries, find_package(Keylight CONFIG)
 
 if(KEYLIGHT_FUZZ)
   add_subdirectory(fuzz)

@@ -1,15 +1,23 @@
+# The command line's flag parsing, shared with the Python module (python/).
+add_library(keylight_cli STATIC
+  cli_common.cpp
+  render_flags.cpp
+  cli_common.h
+  render_flags.h)
+target_link_libraries(keylight_cli
+  PUBLIC keylight_host CLI11::CLI11
+  PRIVATE keylight_flags)
+
 # The keylight command.
 add_executable(keylight
   main.cpp
-  cli_common.cpp
   cmd_render.cpp
   cmd_devices.cpp
   cmd_diff.cpp
   cmd_bench.cpp
   cmd_view.cpp
-  cli_common.h
   commands.h)
-target_link_libraries(keylight PRIVATE keylight_host keylight_reference keylight_compare
+target_link_libraries(keylight PRIVATE keylight_cli keylight_host keylight_reference keylight_compare
   keylight_bench keylight_flags CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `keylight view` links the optional viewer when viewer/ built it.
 if(TARGET keylight_viewer)

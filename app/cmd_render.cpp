@@ -1,5 +1,6 @@
 #include "app/cli_common.h"
 #include "app/commands.h"
+#include "app/render_flags.h"
 #include "common/error.h"
 #include "common/image.h"
 #include "common/params.h"
@@ -24,35 +25,14 @@ namespace keylight::cli {
 
 namespace {
 
-struct RenderOptions {
+// The render flags (ParamFlags: shared with the Python module) and those of the command only.
+struct RenderOptions : ParamFlags {
     std::string volume;
     std::string output;
     std::string floatOutput;
     bool force = false;
-    std::string mode = "GI+L+O";
-    std::string light = "-1,-1,-1";
-    std::string lightIntensity = "1,1,1";
-    std::string camera = "30,20,3.5";
-    double fov = 30.0;
-    bool ortho = false;
-    std::string up = "+z";
-    std::string size = "512x512";
     std::string tf;
     std::string tfName;
-    double c = 0.3;
-    double step = 0.5;
-    double lightScale = 0.5;
-    double softness = 1.0;
-    double chroma = 0.5;
-    double beta = 0.5;
-    std::string axisBlend = "on";
-    double phaseG = 0.0;
-    double ka = 0.4, kd = 0.6, ks = 0.2, shininess = 32.0;
-    std::string fillPos;
-    std::string background = "1,1,1";
-    double earlyTermination = 1e-3;
-    std::string lightStorage = "float";
-    std::string shapeStorage = "float";
     std::string window;
     std::string dims;
     std::string type;
@@ -82,29 +62,9 @@ Volume loadVolume(const RenderOptions& o) {
                      o.sceneSize);
         return makeBuiltinScene(o.sceneSize);
     }
-    std::optional<RawLayout> layout;
-    if (!o.dims.empty()) {
-        const glm::dvec3 d = parseVec3("--dims", o.dims);
-        for (int i = 0; i < 3; ++i)
-            if (d[i] < 1 || d[i] > 1 << 20 || d[i] != std::floor(d[i]))
-                throw InputError("--dims '" + o.dims + "': expected three positive integers X,Y,Z");
-        auto type = parseVoxelType(o.type);
-        if (!type)
-            throw InputError("--type '" + o.type + "': expected uint8, uint16, int16 or float32");
-        const glm::dvec3 s = parseVec3("--spacing", o.spacing);
-        if (!(s.x > 0 && s.y > 0 && s.z > 0))
-            throw InputError("--spacing '" + o.spacing + "': expected three positive numbers");
-        layout = RawLayout{glm::ivec3(d), *type, s, o.bigEndian};
-    } else if (!o.type.empty()) {
-        throw InputError("--type needs --dims (both describe a headerless raw file)");
-    }
+    const std::optional<RawLayout> layout = parseRawLayout(o.dims, o.type, o.spacing, o.bigEndian);
     const RawVolume raw = readVolume(o.volume, layout);
-    std::optional<glm::dvec2> window;
-    if (!o.window.empty()) {
-        window = parseVec2("--window", o.window);
-        if (!(window->y > window->x))
-            throw InputError("--window '" + o.window + "': expected LO,HI with LO < HI");
-    }
+    const std::optional<glm::dvec2> window = parseWindow("--window", o.window);
     Volume volume = normalize(raw, window);
     std::fprintf(
         stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
@@ -112,89 +72,6 @@ Volume loadVolume(const RenderOptions& o) {
         volume.spacing.x, volume.spacing.y, volume.spacing.z, volume.windowLo, volume.windowHi,
         raw.type == VoxelType::UInt8 || window ? "" : " (data min..max; set with --window)");
     return volume;
-}
-
-// Defaults (or the --view file), then the flags: with --view only those given override it.
-RenderParams makeParams(const RenderOptions& o, RenderParams p) {
-    if (o.use("--mode"))
-        p.mode = parseModeFlag("--mode", o.mode);
-    if (o.use("--light")) {
-        p.keyLight.direction = parseVec3("--light", o.light);
-        if (!unitDirection(p.keyLight.direction))
-            throw InputError("--light '" + o.light + "': the direction must not be zero");
-    }
-    if (o.use("--light-intensity")) {
-        p.keyLight.intensity = parseVec3("--light-intensity", o.lightIntensity, "R,G,B");
-        for (int i = 0; i < 3; ++i)
-            checkRange("--light-intensity", p.keyLight.intensity[i], 0.0, 1e6);
-    }
-    if (o.use("--camera")) {
-        const glm::dvec3 cam = parseVec3("--camera", o.camera, "AZ,EL,DIST");
-        p.camera.azimuthDeg = cam.x;
-        p.camera.elevationDeg = checkRange("--camera elevation", cam.y, -90.0, 90.0);
-        p.camera.distance = checkRange("--camera distance", cam.z, 1e-3, 1e6);
-    }
-    if (o.use("--fov"))
-        p.camera.fovDeg = checkRange("--fov", o.fov, 0.1, 179.0);
-    if (o.use("--ortho"))
-        p.camera.orthographic = o.ortho;
-    if (o.use("--up")) {
-        auto up = parseUpAxis(o.up);
-        if (!up)
-            throw InputError("--up '" + o.up + "': expected +x, -x, +y, -y, +z or -z");
-        p.camera.up = *up;
-    }
-    if (o.use("--size")) {
-        const glm::ivec2 size = parseSize("--size", o.size);
-        p.width = size.x;
-        p.height = size.y;
-    }
-    auto number = [&](const char* flag, double value, double lo, double hi, double& target) {
-        if (o.use(flag))
-            target = checkRange(flag, value, lo, hi);
-    };
-    number("--c", o.c, -100.0, 100.0, p.c);
-    number("--step", o.step, 1.0 / 1024.0, 64.0, p.stepScale);
-    number("--light-scale", o.lightScale, 1.0 / 64.0, 1.0, p.light.scale);
-    number("--softness", o.softness, 0.0, 1.0, p.light.softness);
-    number("--chroma", o.chroma, 0.0, 1.0, p.light.chroma);
-    number("--beta", o.beta, 0.0, 1.0, p.light.rdrsBeta);
-    if (o.use("--axis-blend")) {
-        if (o.axisBlend != "on" && o.axisBlend != "off")
-            throw InputError("--axis-blend '" + o.axisBlend + "': expected on or off");
-        p.light.axisBlend = o.axisBlend == "on";
-    }
-    number("--phase-g", o.phaseG, -0.99, 0.99, p.phaseG);
-    number("--ka", o.ka, 0.0, 100.0, p.fill.ka);
-    number("--kd", o.kd, 0.0, 100.0, p.fill.kd);
-    number("--ks", o.ks, 0.0, 100.0, p.fill.ks);
-    number("--shininess", o.shininess, 0.0, 10000.0, p.fill.shininess);
-    number("--early-termination", o.earlyTermination, 0.0, 1.0, p.earlyTermination);
-    if (!o.fillPos.empty())
-        p.fill.position = parseVec3("--fill-pos", o.fillPos);
-    for (const auto& [flag, text, target] : {std::tuple<const char*, const std::string&, Storage&>{
-                                                 "--light-storage", o.lightStorage, p.lightStorage},
-                                             {"--shape-storage", o.shapeStorage, p.shapeStorage}}) {
-        if (!o.use(flag))
-            continue;
-        auto storage = parseStorage(text);
-        if (!storage)
-            throw InputError(std::string(flag) + " '" + text + "': expected float, half or 8bit");
-        target = *storage;
-    }
-    const glm::dvec3& intensity = p.keyLight.intensity;
-    if (p.lightStorage == Storage::Half &&
-        std::max({intensity.x, intensity.y, intensity.z}) > kHalfMax)
-        throw InputError("--light-storage half: half light storage holds light up to 65504, but "
-                         "the key light intensity (--light-intensity) reaches " +
-                         std::to_string(std::max({intensity.x, intensity.y, intensity.z})) +
-                         "; use float or 8bit light storage");
-    if (o.use("--background")) {
-        p.background = parseVec3("--background", o.background, "R,G,B");
-        for (int i = 0; i < 3; ++i)
-            checkRange("--background", p.background[i], 0.0, 1e6);
-    }
-    return p;
 }
 
 // Frame i of a batch: NAME.png -> NAME_007.png (a single frame keeps the name).
@@ -304,7 +181,8 @@ void runRender(const RenderOptions& given) {
     }
     if (!o.floatOutput.empty() && std::filesystem::path(o.floatOutput).extension() != ".pfm")
         throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
-    const RenderParams params = makeParams(o, base);
+    // Defaults (or the --view file), then the flags: with --view only those given override it.
+    const RenderParams params = makeParams(o, base, [&](const char* flag) { return o.use(flag); });
     const std::vector<RenderParams> frames = batchFrames(o, params);
     const int count = int(frames.size());
     // Check every output before rendering anything, so a refusal leaves no partial batch.
@@ -322,13 +200,7 @@ void runRender(const RenderOptions& given) {
         }
     const auto t0 = Clock::now();
     const Volume volume = loadVolume(o);
-    const TransferFunction tf = [&] {
-        if (o.tf.empty())
-            return builtinTransferFunction(presetForVolume(o.volume));
-        if (!o.tfName.empty())
-            return readParaViewTransferFunction(o.tf, o.tfName);
-        return loadTransferFunction(o.tf);
-    }();
+    const TransferFunction tf = chooseTransferFunction(o.tf, o.tfName, o.volume);
     const auto t1 = Clock::now();
 
     std::shared_ptr<ClContext> ctx;

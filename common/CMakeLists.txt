@@ -9,7 +9,7 @@ add_library(keylight_common STATIC
   storage.cpp
   scene.cpp
   view_state.cpp)
-target_include_directories(keylight_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(keylight_common PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(keylight_common
   PUBLIC glm::glm
   PRIVATE keylight_flags nlohmann_json::nlohmann_json ZLIB::ZLIB opencv_core opencv_imgcodecs)

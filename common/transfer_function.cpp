@@ -285,6 +285,18 @@ TransferFunction readParaViewTransferFunction(const fs::path& path, const std::s
     return parsePreset(path, *chosen, presetNameOf(*chosen));
 }
 
+TransferFunction parseParaViewTransferFunction(const std::string& json, const std::string& source) {
+    nlohmann::json obj;
+    try {
+        obj = nlohmann::json::parse(json);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(source + ": malformed JSON: " + e.what());
+    }
+    if (!obj.is_object())
+        throw InputError(source + ": expected a ParaView preset object");
+    return parsePreset(source, obj, presetNameOf(obj));
+}
+
 void writeParaViewTransferFunction(const fs::path& path, const TransferFunction& tf) {
     nlohmann::json obj;
     obj["Name"] = tf.name;

@@ -44,6 +44,9 @@ constexpr int kTransferTableSize = 1024;
 /// InputError naming the file and the problem.
 TransferFunction readParaViewTransferFunction(const std::filesystem::path& path,
                                               const std::string& presetName = "");
+/// One ParaView preset object given as JSON text (e.g. built by the Python module from point
+/// lists); `source` names it in messages as a file name would.
+TransferFunction parseParaViewTransferFunction(const std::string& json, const std::string& source);
 /// Writes one preset in ParaView's format (so a built-in can be edited in ParaView).
 void writeParaViewTransferFunction(const std::filesystem::path& path, const TransferFunction& tf);
 

@@ -11,4 +11,4 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 add_library(keylight_kernels STATIC ${generated})
-target_include_directories(keylight_kernels PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(keylight_kernels PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -4,7 +4,7 @@ add_library(keylight_reference STATIC
   light_volume.cpp
   raycast.cpp
   reference_renderer.cpp)
-target_include_directories(keylight_reference PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(keylight_reference PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(keylight_reference
   PUBLIC keylight_common
   PRIVATE keylight_flags Threads::Threads)

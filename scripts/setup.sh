@@ -14,6 +14,8 @@ packages=(
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
   libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
   xvfb xauth libgl1-mesa-dri                      # headless viewer tests
+  pybind11-dev python3-dev python3-numpy          # the Python module (optional: built if present)
+  python3-pytest python3-matplotlib               # its tests; docs/examples/turntable.py
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -28,6 +30,7 @@ fi
 
 build_dir=${KEYLIGHT_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
-  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer" \
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer;python;package" \
+  -DPython_EXECUTABLE="$(command -v -p python3 || true)" \
   ${KEYLIGHT_EXTRA_CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$(nproc)"
