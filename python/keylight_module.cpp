@@ -15,6 +15,7 @@
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -71,6 +72,18 @@ std::string sequenceText(py::handle v, const std::string& what, const char* sepa
     return text;
 }
 
+/// A str or os.PathLike as a path; nullopt for anything else.
+std::optional<std::string> pathText(py::handle v) {
+    if (PyUnicode_Check(v.ptr()))
+        return v.cast<std::string>();
+    if (py::isinstance(v, py::module_::import("os").attr("PathLike"))) {
+        const py::object path = py::module_::import("os").attr("fspath")(v);
+        if (PyUnicode_Check(path.ptr()))
+            return path.cast<std::string>();
+    }
+    return std::nullopt;
+}
+
 double numberValue(py::handle v, const std::string& what) {
     if (PyBool_Check(v.ptr()) || PyUnicode_Check(v.ptr()) || PyBytes_Check(v.ptr()))
         throw py::type_error(what + ": expected a number, got " + typeName(v));
@@ -95,17 +108,24 @@ std::string stringValue(py::handle v, const std::string& what) {
 }
 
 /// The flag parser names flags as the command line spells them ("--light-scale 2: ..."); in
-/// Python the keyword is light_scale.
-std::string pythonMessage(const std::string& call, std::string message) {
-    if (message.rfind("--", 0) == 0) {
-        const std::size_t end = std::min(message.find_first_of(" ':"), message.size());
-        std::string name = message.substr(2, end - 2);
-        for (char& ch : name)
-            if (ch == '-')
-                ch = '_';
-        message = name + message.substr(end);
+/// Python they are keywords (light_scale).
+std::string pythonMessage(const std::string& call, const std::string& message) {
+    std::string out;
+    for (std::size_t i = 0; i < message.size(); ++i) {
+        const bool flag = message.compare(i, 2, "--") == 0 && i + 2 < message.size() &&
+                          std::islower(static_cast<unsigned char>(message[i + 2])) &&
+                          (i == 0 || !std::isalnum(static_cast<unsigned char>(message[i - 1])));
+        if (!flag) {
+            out += message[i];
+            continue;
+        }
+        for (i += 2; i < message.size() &&
+                     (std::islower(static_cast<unsigned char>(message[i])) || message[i] == '-');
+             ++i)
+            out += message[i] == '-' ? '_' : message[i];
+        --i;
     }
-    return call + ": " + message;
+    return call + ": " + out;
 }
 
 // ---- render() keywords: one per `keylight render` flag that sets a rendering parameter.
@@ -289,9 +309,8 @@ py::array arrayFromImage(Image image) {
 
 /// An (h, w, 3) float array, or a .png / .pfm path, as an Image.
 Image imageFrom(py::handle object, const std::string& what) {
-    if (PyUnicode_Check(object.ptr()) ||
-        py::isinstance(object, py::module_::import("os").attr("PathLike")))
-        return readImage(py::str(object).cast<std::string>());
+    if (const auto path = pathText(object))
+        return readImage(*path);
     if (!py::isinstance<py::array>(object))
         throw py::type_error(what + ": expected an (h, w, 3) float array or an image path, got " +
                              typeName(object));
@@ -340,8 +359,8 @@ void appendPoints(nlohmann::json& out, py::handle points, std::size_t width,
 }
 
 TransferFunction transferFunctionFrom(py::handle tf, const std::string& tfName) {
-    if (PyUnicode_Check(tf.ptr()) || py::isinstance(tf, py::module_::import("os").attr("PathLike")))
-        return cli::chooseTransferFunction(py::str(tf).cast<std::string>(), tfName, "");
+    if (const auto path = pathText(tf))
+        return cli::chooseTransferFunction(*path, tfName, "");
     if (!PySequence_Check(tf.ptr()) || py::len(tf) != 2)
         throw py::type_error("tf: expected a preset name, a ParaView preset path, or a pair "
                              "(rgb_points, opacity_points), got " +
@@ -359,8 +378,8 @@ TransferFunction transferFunctionFrom(py::handle tf, const std::string& tfName) 
 
 class PyRenderer {
 public:
-    PyRenderer(py::handle volume, py::handle spacing, py::handle tf, py::handle window,
-               py::handle device, const std::string& tfName, const std::string& sampling,
+    PyRenderer(py::object volume, py::object spacing, py::object tf, py::object window,
+               py::object device, const std::string& tfName, const std::string& sampling,
                const std::string& backend, int threads)
         : backend_(backend), threads_(threads) {
         if (backend != "opencl" && backend != "reference")
@@ -517,8 +536,12 @@ private:
     std::mutex mutex_;
 };
 
-py::tuple readVolumePy(const std::string& path, py::handle dims, const std::string& type,
-                       py::handle spacing, bool bigEndian) {
+py::tuple readVolumePy(py::object pathObject, py::object dims, const std::string& type,
+                       py::object spacing, bool bigEndian) {
+    const auto path = pathText(pathObject);
+    if (!path)
+        throw py::type_error("read_volume(path): expected a str or os.PathLike, got " +
+                             typeName(pathObject));
     std::optional<RawLayout> layout;
     try {
         layout = cli::parseRawLayout(
@@ -530,13 +553,13 @@ py::tuple readVolumePy(const std::string& path, py::handle dims, const std::stri
     RawVolume raw;
     {
         py::gil_scoped_release release;
-        raw = readVolume(path, layout);
+        raw = readVolume(*path, layout);
     }
     return py::make_tuple(arrayFromRaw(raw),
                           py::make_tuple(raw.spacing.x, raw.spacing.y, raw.spacing.z));
 }
 
-py::object diffPy(py::handle a, py::handle b, double threshold) {
+py::object diffPy(py::object a, py::object b, double threshold) {
     if (!std::isfinite(threshold) || threshold < 0)
         throw py::value_error("diff(threshold=...): expected a finite number >= 0");
     const Image ia = imageFrom(a, "diff(a)"), ib = imageFrom(b, "diff(b)");
@@ -623,7 +646,7 @@ preset name, a ParaView preset JSON path, or (rgb_points, opacity_points) with p
 (default: uint8 0..255, else the data's min..max). device: index, "platform:device" or part
 of a name (default: $KEYLIGHT_DEVICE, else the first GPU, else the CPU). backend "reference"
 renders with the double-precision CPU reference renderer instead.)")
-        .def(py::init<py::handle, py::handle, py::handle, py::handle, py::handle,
+        .def(py::init<py::object, py::object, py::object, py::object, py::object,
                       const std::string&, const std::string&, const std::string&, int>(),
              py::arg("volume"), py::arg("spacing") = py::make_tuple(1.0, 1.0, 1.0),
              py::arg("tf") = "ct-bone", py::arg("window") = py::none(),

@@ -171,12 +171,13 @@ def test_gil_is_released_while_rendering():
         span["render"] = time.perf_counter() - start
 
     worker = threading.Thread(target=work)
-    ticks = []
+    ticks = [time.perf_counter()]
     worker.start()
     while worker.is_alive():
         ticks.append(time.perf_counter())
     worker.join()
-    gap = max(np.diff(ticks)) if len(ticks) > 1 else float("inf")
+    ticks.append(time.perf_counter())  # the span until the render ended counts too
+    gap = max(np.diff(ticks))
     # Holding the GIL, the render would stop this loop for its whole duration.
     assert span["render"] > 0.05, "the frame is too quick to tell"
     assert gap < span["render"] / 2, \
