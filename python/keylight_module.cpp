@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -463,26 +464,33 @@ public:
 
     /// Per-kernel enqueues and times, transfers and program builds since the last reset.
     py::dict stats() {
-        py::dict out, kernels;
+        std::map<std::string, KernelStat> kernelStats;
+        std::uint64_t uploads = 0, uploadBytes = 0, downloads = 0;
+        std::size_t builds = 0;
         if (ctx_) {
-            {
-                py::gil_scoped_release release;
-                std::lock_guard<std::mutex> lock(mutex_);
-                ctx_->finish();
-            }
-            for (const auto& [name, stat] : ctx_->kernelStats()) {
-                py::dict k;
-                k["enqueues"] = stat.enqueues;
-                k["ms"] = stat.totalMs;
-                k["step"] = stat.step;
-                kernels[py::str(name)] = k;
-            }
+            // Copied under the lock: another thread may be rendering with this Renderer.
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> lock(mutex_);
+            ctx_->finish();
+            kernelStats = ctx_->kernelStats();
+            uploads = ctx_->uploads();
+            uploadBytes = ctx_->uploadBytes();
+            downloads = ctx_->downloads();
+            builds = ctx_->programs().builds();
+        }
+        py::dict out, kernels;
+        for (const auto& [name, stat] : kernelStats) {
+            py::dict k;
+            k["enqueues"] = stat.enqueues;
+            k["ms"] = stat.totalMs;
+            k["step"] = stat.step;
+            kernels[py::str(name)] = k;
         }
         out["kernels"] = kernels;
-        out["uploads"] = ctx_ ? ctx_->uploads() : 0;
-        out["upload_bytes"] = ctx_ ? ctx_->uploadBytes() : 0;
-        out["downloads"] = ctx_ ? ctx_->downloads() : 0;
-        out["programs_built"] = ctx_ ? ctx_->programs().builds() : 0;
+        out["uploads"] = uploads;
+        out["upload_bytes"] = uploadBytes;
+        out["downloads"] = downloads;
+        out["programs_built"] = builds;
         return out;
     }
 
@@ -495,10 +503,14 @@ public:
         ctx_->resetStats();
     }
 
-    py::dict volumeBytes() const {
+    py::dict volumeBytes() {
+        Renderer::VolumeBytes b;
+        if (renderer_) {
+            py::gil_scoped_release release;
+            std::lock_guard<std::mutex> lock(mutex_);
+            b = renderer_->volumeBytes();
+        }
         py::dict out;
-        const Renderer::VolumeBytes b =
-            renderer_ ? renderer_->volumeBytes() : Renderer::VolumeBytes{};
         out["shape_sampled"] = b.shapeSampled;
         out["shape_float"] = b.shapeFloat;
         out["light_sampled"] = b.lightSampled;

@@ -64,7 +64,7 @@ def main():
     kernels = renderer.stats()["kernels"]
     count = lambda k: kernels.get(k, {"enqueues": 0})["enqueues"]  # noqa: E731
     print(f"turntable: {args.frames} frames in {args.out}/, {count('raycast')} ray casts, "
-          f"{count('light_entry')} light volume sweep(s), {count('shape_filter')} g volume(s)")
+          f"{count('light_volume')} light volume(s), {count('shape_filter')} g volume(s)")
 
     # Cue ablation (the paper's Fig. 3 layout): key light only, + fill light, + object-space
     # cue, both. Only the ray cast differs between them.

@@ -184,6 +184,25 @@ def test_gil_is_released_while_rendering():
         f"the main thread stood still {1e3 * gap:.0f} ms of a {1e3 * span['render']:.0f} ms render"
 
 
+def test_one_renderer_from_several_threads():
+    renderer = keylight.Renderer(as_dtype(blob(), np.uint8))
+    azimuths = [0, 90, 180, 270] * 2
+    expected = {a: renderer.render(size=(24, 24), camera=(a, 20, 3)) for a in azimuths}
+    results = [None] * len(azimuths)
+
+    def work(i):
+        results[i] = renderer.render(size=(24, 24), camera=(azimuths[i], 20, 3))
+        renderer.stats()
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(azimuths))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, image in zip(azimuths, results):
+        assert np.array_equal(image, expected[a])
+
+
 def test_non_contiguous_and_byte_swapped_arrays_are_copied():
     volume = as_dtype(blob(), np.uint16)
     keywords = {"size": (24, 20), "camera": (30, 20, 3)}
