@@ -404,7 +404,7 @@ public:
             if (!window.is_none())
                 w = cli::parseWindow("window", sequenceText(window, "window", ","));
         } catch (const InputError& e) {
-            throw py::value_error(std::string("Renderer: ") + e.what());
+            throw py::value_error(pythonMessage("Renderer()", e.what()));
         }
         const RawVolume raw = rawFromArray(volume, s);
         const TransferFunction transfer = transferFunctionFrom(tf, tfName);
@@ -420,7 +420,7 @@ public:
             throw InputError(pythonMessage("Renderer()", e.what()));
         }
         renderer_ = std::make_unique<Renderer>(ctx_, volume_, transfer);
-        volume_.f = {}; // on the device now; the reference backend keeps it
+        std::vector<float>().swap(volume_.f); // on the device now; the reference backend keeps it
     }
 
     py::array render(const py::kwargs& kwargs) {
