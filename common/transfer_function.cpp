@@ -13,8 +13,12 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string_view>
 
 namespace keylight {
+
+/// data/paraview_presets.json, embedded at build time (cmake/embed_file.cmake).
+std::string_view embeddedParaViewPresets();
 
 namespace fs = std::filesystem;
 
@@ -26,30 +30,192 @@ std::string num(double v) {
     return s.str();
 }
 
-glm::dvec3 evalColor(const std::vector<ColorPoint>& pts, double x) {
-    if (pts.empty())
-        return glm::dvec3(1.0);
-    if (x <= pts.front().x)
-        return pts.front().rgb;
-    if (x >= pts.back().x)
-        return pts.back().rgb;
-    // First point strictly right of x: x0 <= x < x1, so x1 > x0 even with repeated x (a step).
-    const auto hi = std::upper_bound(pts.begin(), pts.end(), x,
-                                     [](double v, const ColorPoint& p) { return v < p.x; });
-    const auto lo = hi - 1;
-    const double w = (x - lo->x) / (hi->x - lo->x);
-    return (1.0 - w) * lo->rgb + w * hi->rgb;
+// ---------------------------------------------------------------------------------------------
+// Colour spaces, as VTK 9.1's vtkMath converts them (sRGB with its gamma, D65 white 0.9505/1/1.089,
+// VTK's rounded matrix coefficients): the same constants give the same colours as ParaView.
+
+glm::dvec3 rgbToHsv(const glm::dvec3& c) {
+    const double cmax = std::max({c.r, c.g, c.b}), cmin = std::min({c.r, c.g, c.b});
+    const double v = cmax;
+    const double s = v > 0.0 ? (cmax - cmin) / cmax : 0.0;
+    if (!(s > 0.0))
+        return {0.0, s, v};
+    double h;
+    if (c.r == cmax)
+        h = (1.0 / 6.0) * (c.g - c.b) / (cmax - cmin);
+    else if (c.g == cmax)
+        h = 1.0 / 3.0 + (1.0 / 6.0) * (c.b - c.r) / (cmax - cmin);
+    else
+        h = 2.0 / 3.0 + (1.0 / 6.0) * (c.r - c.g) / (cmax - cmin);
+    return {h < 0.0 ? h + 1.0 : h, s, v};
 }
 
-// vtkPiecewiseFunction::GetTable's interpolation: the left node's midpoint moves where the curve
-// reaches half way, its sharpness bends the segment from linear (0) to a step at the midpoint (1).
+glm::dvec3 hsvToRgb(const glm::dvec3& hsv) {
+    const double h = hsv.x, s = hsv.y, v = hsv.z;
+    constexpr double third = 1.0 / 3.0, sixth = 1.0 / 6.0;
+    glm::dvec3 c;
+    if (h > sixth && h <= third)
+        c = {(third - h) / sixth, 1.0, 0.0};
+    else if (h > third && h <= 0.5)
+        c = {0.0, 1.0, (h - third) / sixth};
+    else if (h > 0.5 && h <= 2.0 * third)
+        c = {0.0, (2.0 * third - h) / sixth, 1.0};
+    else if (h > 2.0 * third && h <= 5.0 * sixth)
+        c = {(h - 2.0 * third) / sixth, 0.0, 1.0};
+    else if (h > 5.0 * sixth && h <= 1.0)
+        c = {1.0, 0.0, (1.0 - h) / sixth};
+    else
+        c = {1.0, h / sixth, 0.0};
+    return (s * c + (1.0 - s)) * v;
+}
+
+constexpr glm::dvec3 kD65{0.9505, 1.000, 1.089};
+
+glm::dvec3 rgbToLab(const glm::dvec3& c) {
+    const auto linear = [](double u) {
+        return u > 0.04045 ? std::pow((u + 0.055) / 1.055, 2.4) : u / 12.92;
+    };
+    const double r = linear(c.r), g = linear(c.g), b = linear(c.b);
+    const glm::dvec3 xyz{r * 0.4124 + g * 0.3576 + b * 0.1805, r * 0.2126 + g * 0.7152 + b * 0.0722,
+                         r * 0.0193 + g * 0.1192 + b * 0.9505};
+    const auto f = [](double t) {
+        return t > 0.008856 ? std::pow(t, 1.0 / 3.0) : 7.787 * t + 16.0 / 116.0;
+    };
+    const double fx = f(xyz.x / kD65.x), fy = f(xyz.y / kD65.y), fz = f(xyz.z / kD65.z);
+    return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
+}
+
+glm::dvec3 labToRgb(const glm::dvec3& lab) {
+    const double fy = (lab.x + 16.0) / 116.0;
+    const double fx = lab.y / 500.0 + fy, fz = fy - lab.z / 200.0;
+    const auto finv = [](double t) {
+        const double t3 = std::pow(t, 3);
+        return t3 > 0.008856 ? t3 : (t - 16.0 / 116.0) / 7.787;
+    };
+    const double x = kD65.x * finv(fx), y = kD65.y * finv(fy), z = kD65.z * finv(fz);
+    const auto gamma = [](double u) {
+        return u > 0.0031308 ? 1.055 * std::pow(u, 1.0 / 2.4) - 0.055 : 12.92 * u;
+    };
+    glm::dvec3 c{gamma(x * 3.2406 + y * -1.5372 + z * -0.4986),
+                 gamma(x * -0.9689 + y * 1.8758 + z * 0.0415),
+                 gamma(x * 0.0557 + y * -0.2040 + z * 1.0570)};
+    // VTK clips out-of-gamut colours by scaling the largest channel to 1, then cuts negatives.
+    const double top = std::max({c.r, c.g, c.b});
+    if (top > 1.0)
+        c /= top;
+    return glm::max(c, glm::dvec3(0.0));
+}
+
+// Moreland's diverging maps ("Diverging Color Maps for Scientific Visualization", 2009): Lab in
+// polar form, magnitude M, saturation s (angle from the L axis) and hue h.
+glm::dvec3 labToMsh(const glm::dvec3& lab) {
+    const double m = glm::length(lab);
+    const double s = m > 0.001 ? std::acos(lab.x / m) : 0.0;
+    const double h = s > 0.001 ? std::atan2(lab.z, lab.y) : 0.0;
+    return {m, s, h};
+}
+
+glm::dvec3 mshToLab(const glm::dvec3& msh) {
+    return {msh.x * std::cos(msh.y), msh.x * std::sin(msh.y) * std::cos(msh.z),
+            msh.x * std::sin(msh.y) * std::sin(msh.z)};
+}
+
+/// The smaller angle between two hues, in [0, pi].
+double angleDiff(double a1, double a2) {
+    constexpr double pi = 3.14159265358979323846;
+    double d = std::abs(a1 - a2);
+    while (d >= 2.0 * pi)
+        d -= 2.0 * pi;
+    return d > pi ? 2.0 * pi - d : d;
+}
+
+/// A hue for an unsaturated end so that the path from the saturated end spins evenly.
+double adjustHue(const glm::dvec3& msh, double unsatM) {
+    constexpr double pi = 3.14159265358979323846;
+    if (msh.x >= unsatM - 0.1)
+        return msh.z;
+    const double spin =
+        msh.y * std::sqrt(unsatM * unsatM - msh.x * msh.x) / (msh.x * std::sin(msh.y));
+    return msh.z > -0.3 * pi ? msh.z + spin : msh.z - spin;
+}
+
+glm::dvec3 interpolateDiverging(double s, const glm::dvec3& rgb1, const glm::dvec3& rgb2) {
+    constexpr double pi = 3.14159265358979323846;
+    glm::dvec3 m1 = labToMsh(rgbToLab(rgb1)), m2 = labToMsh(rgbToLab(rgb2));
+    // Two distinct saturated ends: pass through white (at least M = 88) half way.
+    if (m1.y > 0.05 && m2.y > 0.05 && angleDiff(m1.z, m2.z) > 0.33 * pi) {
+        const double mid = std::max({m1.x, m2.x, 88.0});
+        if (s < 0.5) {
+            m2 = {mid, 0.0, 0.0};
+            s = 2.0 * s;
+        } else {
+            m1 = {mid, 0.0, 0.0};
+            s = 2.0 * s - 1.0;
+        }
+    }
+    // An unsaturated end has no meaningful hue: borrow one from the saturated end.
+    if (m1.y < 0.05 && m2.y > 0.05)
+        m1.z = adjustHue(m2, m1.x);
+    else if (m2.y < 0.05 && m1.y > 0.05)
+        m2.z = adjustHue(m1, m2.x);
+    // VTK 9.1 (ParaView 5.11) blends the hue linearly; VTK 9.6 takes the short way round.
+    const glm::dvec3 m = (1 - s) * m1 + s * m2;
+    return labToRgb(mshToLab(m));
+}
+
+/// The colour a fraction s of the way from rgb1 to rgb2 (ParaView's points have midpoint 0.5 and
+/// sharpness 0, so this is VTK's piecewise-linear branch).
+glm::dvec3 interpolate(ColorSpace space, bool hsvWrap, double s, const glm::dvec3& rgb1,
+                       const glm::dvec3& rgb2) {
+    switch (space) {
+    case ColorSpace::RGB:
+        return (1 - s) * rgb1 + s * rgb2;
+    case ColorSpace::Step:
+        return rgb2; // an interval takes the colour of its right point
+    case ColorSpace::HSV: {
+        glm::dvec3 h1 = rgbToHsv(rgb1), h2 = rgbToHsv(rgb2);
+        if (hsvWrap && std::abs(h1.x - h2.x) > 0.5)
+            (h1.x > h2.x ? h1.x : h2.x) -= 1.0;
+        glm::dvec3 h = (1 - s) * h1 + s * h2;
+        if (h.x < 0.0)
+            h.x += 1.0;
+        return hsvToRgb(h);
+    }
+    case ColorSpace::Lab:
+        return labToRgb((1 - s) * rgbToLab(rgb1) + s * rgbToLab(rgb2));
+    case ColorSpace::Diverging:
+        return interpolateDiverging(s, rgb1, rgb2);
+    }
+    return rgb1;
+}
+
+// vtkColorTransferFunction::GetTable's rule: below the first point or at it, the first colour;
+// above the last, the last; otherwise the segment that ends at the first point with x >= x, so a
+// sample exactly on a point takes that point's colour (what Step maps rely on).
+glm::dvec3 evalColor(const TransferFunction& tf, const std::vector<ColorPoint>& pts, double x) {
+    if (pts.empty())
+        return glm::dvec3(1.0);
+    if (x > pts.back().x)
+        return pts.back().rgb;
+    if (x <= pts.front().x)
+        return pts.front().rgb;
+    const auto hi = std::lower_bound(pts.begin(), pts.end(), x,
+                                     [](const ColorPoint& p, double v) { return p.x < v; });
+    const auto lo = hi - 1;
+    const double s = hi->x != lo->x ? (x - lo->x) / (hi->x - lo->x) : 0.0;
+    return glm::clamp(interpolate(tf.colorSpace, tf.hsvWrap, s, lo->rgb, hi->rgb), 0.0, 1.0);
+}
+
+// vtkPiecewiseFunction::GetTable's interpolation (VTK 9.1, the VTK of ParaView 5.11): the
+// segment is chosen as for colours; the left node's midpoint moves where the curve reaches half
+// way, its sharpness bends the segment from linear (0) to a step at the midpoint (1).
 double evalOpacity(const std::vector<OpacityPoint>& pts, double x) {
+    if (x > pts.back().x)
+        return pts.back().alpha;
     if (x <= pts.front().x)
         return pts.front().alpha;
-    if (x >= pts.back().x)
-        return pts.back().alpha;
-    const auto hi = std::upper_bound(pts.begin(), pts.end(), x,
-                                     [](double v, const OpacityPoint& p) { return v < p.x; });
+    const auto hi = std::lower_bound(pts.begin(), pts.end(), x,
+                                     [](const OpacityPoint& p, double v) { return p.x < v; });
     const auto lo = hi - 1;
     const double y1 = lo->alpha, y2 = hi->alpha;
     const double midpoint = std::clamp(lo->midpoint, 0.00001, 0.99999);
@@ -84,6 +250,30 @@ template <typename P> void requireSorted(const std::vector<P>& pts, const std::s
 
 } // namespace
 
+const char* colorSpaceName(ColorSpace space) {
+    switch (space) {
+    case ColorSpace::RGB:
+        return "RGB";
+    case ColorSpace::HSV:
+        return "HSV";
+    case ColorSpace::Lab:
+        return "Lab";
+    case ColorSpace::Diverging:
+        return "Diverging";
+    case ColorSpace::Step:
+        return "Step";
+    }
+    return "RGB";
+}
+
+glm::dvec3 TransferFunction::color(double x) const {
+    return evalColor(*this, colors, x);
+}
+
+double TransferFunction::alpha(double x) const {
+    return opacity.empty() ? 1.0 : std::clamp(evalOpacity(opacity, x), 0.0, 1.0);
+}
+
 std::vector<glm::vec4> TransferFunction::table(int entries, glm::dvec2 window) const {
     KEYLIGHT_CHECK(entries >= 2, "a transfer-function table needs at least 2 entries, asked for " +
                                      std::to_string(entries));
@@ -93,25 +283,20 @@ std::vector<glm::vec4> TransferFunction::table(int entries, glm::dvec2 window) c
     requireSorted(colors, what + " colours");
     requireSorted(opacity, what + " opacity");
 
-    std::vector<ColorPoint> c = colors;
-    std::vector<OpacityPoint> o = opacity;
+    double lo = 0.0, hi = 1.0;
     if (domain == TfDomain::DataValue) {
-        const double lo = window.x, hi = window.y;
+        lo = window.x;
+        hi = window.y;
         if (!std::isfinite(lo) || !std::isfinite(hi) || !(lo < hi))
             throw InputError(what + ": data window [" + num(lo) + ", " + num(hi) +
                              "] is invalid; expected finite lo < hi");
-        for (auto& p : c)
-            p.x = (p.x - lo) / (hi - lo);
-        for (auto& p : o)
-            p.x = (p.x - lo) / (hi - lo);
     }
-
+    // The points stay in their own units and the samples move, as in VTK's GetTable: a sample
+    // that lands on a point (a Step map's edge) compares equal to it.
     std::vector<glm::vec4> out(static_cast<std::size_t>(entries));
     for (int i = 0; i < entries; ++i) {
-        const double f = double(i) / double(entries - 1);
-        const glm::dvec3 rgb = glm::clamp(evalColor(c, f), 0.0, 1.0);
-        const double a = std::clamp(evalOpacity(o, f), 0.0, 1.0);
-        out[std::size_t(i)] = glm::vec4(glm::vec3(rgb), float(a));
+        const double x = lo + (double(i) / double(entries - 1)) * (hi - lo);
+        out[std::size_t(i)] = glm::vec4(glm::vec3(color(x)), float(alpha(x)));
     }
     return out;
 }
@@ -165,33 +350,70 @@ void checkOrder(const std::string& where, std::size_t point, double x, double pr
                          "; points must be in non-decreasing x order");
 }
 
+/// ParaView's ColorSpace strings (vtkSMTransferFunctionProxy's enumeration, and "CIELAB" as
+/// some presets spell Lab). Lab/CIEDE2000 has no equivalent here.
+std::optional<ColorSpace> parseColorSpace(const std::string& text) {
+    const std::string s = toLower(text);
+    if (s == "rgb")
+        return ColorSpace::RGB;
+    if (s == "hsv")
+        return ColorSpace::HSV;
+    if (s == "lab" || s == "cielab")
+        return ColorSpace::Lab;
+    if (s == "diverging")
+        return ColorSpace::Diverging;
+    if (s == "step")
+        return ColorSpace::Step;
+    return std::nullopt;
+}
+
+bool isCategorical(const nlohmann::json& obj) {
+    return obj.contains("IndexedColors") && !obj.contains("RGBPoints");
+}
+
+struct ParseOptions {
+    bool quiet = false; ///< no note about a missing "Points" (the embedded presets)
+};
+
 TransferFunction parsePreset(const fs::path& file, const nlohmann::json& obj,
-                             const std::string& presetName) {
+                             const std::string& presetName, ParseOptions options = {}) {
     TransferFunction tf;
     tf.name = presetName.empty() ? file.stem().string() : presetName;
     tf.domain = TfDomain::DataValue;
     const std::string preset = tf.name;
+    const std::string where = file.string() + ": preset '" + preset + "'";
 
+    if (isCategorical(obj))
+        throw InputError(where + " is categorical (IndexedColors: one colour per annotated "
+                                 "value); keylight maps continuous data and needs a preset "
+                                 "with \"RGBPoints\" (`keylight presets` lists them)");
     if (obj.contains("ColorSpace")) {
         if (!obj["ColorSpace"].is_string())
-            throw InputError(file.string() + ": preset '" + preset +
-                             "': \"ColorSpace\" must be a string");
+            throw InputError(where + ": \"ColorSpace\" must be a string");
         const std::string space = obj["ColorSpace"].get<std::string>();
-        const std::string s = toLower(space);
-        if (s == "lab" || s == "diverging" || s == "hsv") {
-            std::cerr << "keylight: warning: " << file.string() << ": preset '" << preset
-                      << "': ColorSpace '" << space << "' is interpolated in RGB\n";
-        } else if (s != "rgb") {
-            throw InputError(file.string() + ": preset '" + preset + "': ColorSpace '" + space +
-                             "' is not supported; expected RGB (Lab, Diverging and HSV are read "
-                             "as RGB)");
-        }
+        const auto parsed = parseColorSpace(space);
+        if (!parsed)
+            throw InputError(where + ": ColorSpace '" + space +
+                             "' is not supported; expected RGB, HSV, Lab (or CIELAB), Diverging "
+                             "or Step");
+        tf.colorSpace = *parsed;
+    }
+    if (obj.contains("HSVWrap")) {
+        const auto& w = obj["HSVWrap"];
+        if (!w.is_boolean() && !w.is_number())
+            throw InputError(where + ": \"HSVWrap\" must be 0 or 1");
+        tf.hsvWrap = w.is_boolean() ? w.get<bool>() : w.get<double>() != 0.0;
+    }
+    if (obj.contains("UseLogScale")) {
+        const auto& l = obj["UseLogScale"];
+        if ((l.is_boolean() && l.get<bool>()) || (l.is_number() && l.get<double>() != 0.0))
+            throw InputError(where + ": \"UseLogScale\" is on; keylight interpolates points in "
+                                     "linear data values only");
     }
     if (!obj.contains("RGBPoints"))
-        throw InputError(file.string() + ": preset '" + preset +
-                         "' has no \"RGBPoints\"; expected [x, r, g, b, ...]");
+        throw InputError(where + " has no \"RGBPoints\"; expected [x, r, g, b, ...]");
 
-    const std::string rgbWhere = file.string() + ": preset '" + preset + "': \"RGBPoints\"";
+    const std::string rgbWhere = where + ": \"RGBPoints\"";
     const auto rgb = numberArray(file, preset, obj, "RGBPoints");
     for (std::size_t p = 0; p < rgb.size() / 4; ++p) {
         const double* v = &rgb[p * 4];
@@ -202,24 +424,36 @@ TransferFunction parsePreset(const fs::path& file, const nlohmann::json& obj,
         checkRange(rgbWhere, p, "blue", v[3]);
         tf.colors.push_back({v[0], glm::dvec3(v[1], v[2], v[3])});
     }
+    if (obj.contains("NanColor")) {
+        const auto& n = obj["NanColor"];
+        if (!n.is_array() || n.size() != 3 || !n[0].is_number() || !n[1].is_number() ||
+            !n[2].is_number())
+            throw InputError(where + ": \"NanColor\" must be [r, g, b]");
+        glm::dvec3 c(n[0].get<double>(), n[1].get<double>(), n[2].get<double>());
+        for (int k = 0; k < 3; ++k)
+            if (!(c[k] >= 0.0 && c[k] <= 1.0))
+                throw InputError(where + ": \"NanColor\"[" + std::to_string(k) +
+                                 "] = " + num(c[k]) + "; expected a value in [0, 1]");
+        tf.nanColor = c;
+    }
 
     if (obj.contains("Points")) {
-        const std::string where = file.string() + ": preset '" + preset + "': \"Points\"";
+        const std::string ptsWhere = where + ": \"Points\"";
         const auto pts = numberArray(file, preset, obj, "Points");
         for (std::size_t p = 0; p < pts.size() / 4; ++p) {
             const double* v = &pts[p * 4];
             if (p > 0)
-                checkOrder(where, p, v[0], pts[(p - 1) * 4]);
-            checkRange(where, p, "alpha", v[1]);
-            checkRange(where, p, "midpoint", v[2]);
-            checkRange(where, p, "sharpness", v[3]);
+                checkOrder(ptsWhere, p, v[0], pts[(p - 1) * 4]);
+            checkRange(ptsWhere, p, "alpha", v[1]);
+            checkRange(ptsWhere, p, "midpoint", v[2]);
+            checkRange(ptsWhere, p, "sharpness", v[3]);
             tf.opacity.push_back({v[0], v[1], v[2], v[3]});
         }
     } else {
         const double x0 = tf.colors.front().x, x1 = tf.colors.back().x;
-        std::cerr << "keylight: note: " << file.string() << ": preset '" << preset
-                  << "' has no \"Points\"; using a linear opacity ramp 0 -> 1 over [" << x0 << ", "
-                  << x1 << "]\n";
+        if (!options.quiet)
+            std::cerr << "keylight: note: " << where << " has no \"Points\"; using a linear "
+                      << "opacity ramp 0 -> 1 over [" << x0 << ", " << x1 << "]\n";
         tf.opacity = {{x0, 0.0}, {x1, 1.0}};
     }
 
@@ -235,22 +469,22 @@ std::string presetNameOf(const nlohmann::json& obj) {
     return "";
 }
 
-} // namespace
-
-TransferFunction readParaViewTransferFunction(const fs::path& path, const std::string& presetName) {
+nlohmann::json parseJsonFile(const fs::path& path) {
     std::ifstream in(path);
     if (!in)
         throw InputError(path.string() + ": cannot open the transfer-function file");
-    nlohmann::json doc;
     try {
-        doc = nlohmann::json::parse(in);
+        return nlohmann::json::parse(in);
     } catch (const nlohmann::json::parse_error& e) {
         throw InputError(path.string() + ": malformed JSON: " + e.what());
     } catch (const nlohmann::json::exception& e) {
         // e.g. out_of_range 406: a number too large for a double (found by fuzz_tf_json)
         throw InputError(path.string() + ": unreadable JSON: " + e.what());
     }
+}
 
+/// The preset objects of a document: an array of them, or one object.
+std::vector<const nlohmann::json*> presetObjects(const fs::path& path, const nlohmann::json& doc) {
     std::vector<const nlohmann::json*> presets;
     if (doc.is_array()) {
         for (std::size_t i = 0; i < doc.size(); ++i) {
@@ -267,28 +501,75 @@ TransferFunction readParaViewTransferFunction(const fs::path& path, const std::s
     }
     if (presets.empty())
         throw InputError(path.string() + ": the preset array is empty");
+    return presets;
+}
 
-    const nlohmann::json* chosen = presets.front();
-    if (!presetName.empty()) {
-        chosen = nullptr;
-        std::string names;
-        for (const auto* p : presets) {
-            const std::string n = presetNameOf(*p);
-            if (n == presetName)
-                chosen = p;
-            names += (names.empty() ? "" : ", ") + ("'" + n + "'");
-        }
-        if (!chosen)
-            throw InputError(path.string() + ": no preset named '" + presetName +
-                             "'; available: " + names);
+/// Picks the preset to read: by name (the continuous one where a categorical one shares it), or
+/// the first continuous one.
+std::size_t choosePreset(const fs::path& path, const std::vector<const nlohmann::json*>& presets,
+                         const std::string& presetName) {
+    std::vector<std::size_t> named, usable;
+    for (std::size_t i = 0; i < presets.size(); ++i) {
+        const bool match = presetName.empty() || presetNameOf(*presets[i]) == presetName;
+        if (match)
+            named.push_back(i);
+        if (match && !isCategorical(*presets[i]))
+            usable.push_back(i);
     }
-    return parsePreset(path, *chosen, presetNameOf(*chosen));
+    if (named.empty()) {
+        std::string names;
+        for (const auto* p : presets)
+            names += (names.empty() ? "" : ", ") + ("'" + presetNameOf(*p) + "'");
+        throw InputError(path.string() + ": no preset named '" + presetName +
+                         "'; available: " + names);
+    }
+    if (usable.empty())
+        return named.front(); // parsePreset says why it is unusable
+    if (usable.size() > 1 && !presetName.empty()) {
+        std::string list;
+        for (std::size_t i : usable)
+            list += (list.empty() ? "" : ", ") + ("element " + std::to_string(i));
+        std::cerr << "keylight: warning: " << path.string() << ": " << usable.size()
+                  << " continuous presets are named '" << presetName << "' (" << list
+                  << "); using element " << usable.front() << "\n";
+    }
+    return usable.front();
+}
+
+} // namespace
+
+TransferFunction readParaViewTransferFunction(const fs::path& path, const std::string& presetName) {
+    const nlohmann::json doc = parseJsonFile(path);
+    const auto presets = presetObjects(path, doc);
+    const std::size_t i = choosePreset(path, presets, presetName);
+    return parsePreset(path, *presets[i], presetNameOf(*presets[i]));
+}
+
+std::vector<PresetSummary> listParaViewPresets(const fs::path& path) {
+    const nlohmann::json doc = parseJsonFile(path);
+    std::vector<PresetSummary> out;
+    for (const auto* p : presetObjects(path, doc)) {
+        PresetSummary s;
+        s.name = presetNameOf(*p);
+        s.categorical = isCategorical(*p);
+        if (p->contains("ColorSpace") && (*p)["ColorSpace"].is_string())
+            s.colorSpace = (*p)["ColorSpace"].get<std::string>();
+        const auto count = [&](const char* key, std::size_t per) {
+            return p->contains(key) && (*p)[key].is_array() ? (*p)[key].size() / per : 0;
+        };
+        s.colorPoints = s.categorical ? count("IndexedColors", 3) : count("RGBPoints", 4);
+        s.opacityPoints = count("Points", 4);
+        out.push_back(s);
+    }
+    return out;
 }
 
 void writeParaViewTransferFunction(const fs::path& path, const TransferFunction& tf) {
     nlohmann::json obj;
     obj["Name"] = tf.name;
-    obj["ColorSpace"] = "RGB";
+    obj["ColorSpace"] = colorSpaceName(tf.colorSpace);
+    if (tf.hsvWrap)
+        obj["HSVWrap"] = 1;
     nlohmann::json rgb = nlohmann::json::array();
     for (const auto& c : tf.colors) {
         rgb.push_back(c.x);
@@ -305,6 +586,8 @@ void writeParaViewTransferFunction(const fs::path& path, const TransferFunction&
     }
     obj["RGBPoints"] = rgb;
     obj["Points"] = pts;
+    if (tf.nanColor)
+        obj["NanColor"] = {tf.nanColor->r, tf.nanColor->g, tf.nanColor->b};
     if (tf.domain == TfDomain::Normalized)
         obj[kDomainKey] = "Normalized";
     const std::string text = nlohmann::json::array({obj}).dump(2) + "\n";
@@ -319,6 +602,30 @@ void writeParaViewTransferFunction(const fs::path& path, const TransferFunction&
     const bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
     if (std::fclose(f) != 0 || !ok)
         throw InputError(path.string() + ": write failed");
+}
+
+// ---------------------------------------------------------------------------------------------
+// ParaView 5.11's continuous colour maps, embedded from data/paraview_presets.json.
+
+const std::vector<TransferFunction>& paraViewPresets() {
+    static const std::vector<TransferFunction> all = [] {
+        const fs::path source = "data/paraview_presets.json (embedded)";
+        const nlohmann::json doc = nlohmann::json::parse(embeddedParaViewPresets());
+        std::vector<TransferFunction> out;
+        for (const auto* p : presetObjects(source, doc)) {
+            TransferFunction tf = parsePreset(source, *p, presetNameOf(*p), {true});
+            // Rescale to [0, 1] as ParaView rescales a preset to the data range on apply.
+            const double x0 = tf.colors.front().x, x1 = tf.colors.back().x;
+            const double span = x1 > x0 ? x1 - x0 : 1.0;
+            for (auto& c : tf.colors)
+                c.x = (c.x - x0) / span;
+            tf.opacity = {{0.0, 0.0}, {1.0, 1.0}};
+            tf.domain = TfDomain::Normalized;
+            out.push_back(std::move(tf));
+        }
+        return out;
+    }();
+    return all;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -488,7 +795,19 @@ TransferFunction loadTransferFunction(const std::string& fileOrPreset) {
     const std::string ext = toLower(p.extension().string());
     if (fs::is_regular_file(p, ec) || ext == ".json")
         return readParaViewTransferFunction(p);
-    return builtinTransferFunction(fileOrPreset);
+    for (const auto& tf : builtins())
+        if (tf.name == fileOrPreset)
+            return tf;
+    for (const auto& tf : paraViewPresets())
+        if (tf.name == fileOrPreset)
+            return tf;
+    std::string known;
+    for (const auto& tf : builtins())
+        known += (known.empty() ? "" : ", ") + tf.name;
+    throw InputError("unknown transfer function '" + fileOrPreset + "'; built-in presets: " +
+                     known + ", and ParaView's " + std::to_string(paraViewPresets().size()) +
+                     " colour maps by name (`keylight presets` lists them), or a ParaView .json "
+                     "file");
 }
 
 } // namespace keylight

@@ -3,6 +3,7 @@
 // named built-in presets, sampled into a table of RGBA entries.
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,13 @@ enum class TfDomain {
     Normalized, ///< x is the normalized scalar f in [0, 1] (built-in presets)
     DataValue   ///< x is a raw data value, mapped to f through the volume's window (ParaView files)
 };
+
+/// How colours between two points are interpolated: vtkColorTransferFunction's ColorSpace
+/// (ParaView's "Lab" and "CIELAB" are both Lab).
+enum class ColorSpace { RGB, HSV, Lab, Diverging, Step };
+
+/// The ParaView spelling ("RGB", "HSV", "Lab", "Diverging", "Step").
+const char* colorSpaceName(ColorSpace space);
 
 struct ColorPoint {
     double x;
@@ -30,9 +38,20 @@ struct TransferFunction {
     TfDomain domain = TfDomain::Normalized;
     std::vector<ColorPoint> colors;    ///< sorted by x
     std::vector<OpacityPoint> opacity; ///< sorted by x
+    ColorSpace colorSpace = ColorSpace::RGB;
+    bool hsvWrap = false; ///< HSV: go the short way round the hue circle (ParaView's HSVWrap)
+    /// ParaView's NanColor, kept so that an export carries it; never sampled, because keylight
+    /// refuses volumes with NaN voxels when it loads them (normalize, M2).
+    std::optional<glm::dvec3> nanColor;
 
-    /// Samples RGBA at entry i, f_i = i/(n-1), for f in [0, 1]; window maps data values to f
-    /// (used only when domain is DataValue). Outside the points' range the end values hold.
+    /// Colour at x (in the points' own units) as vtkColorTransferFunction::GetColor gives it.
+    glm::dvec3 color(double x) const;
+    /// Opacity at x as vtkPiecewiseFunction::GetValue gives it.
+    double alpha(double x) const;
+
+    /// Samples RGBA at entry i, f_i = i/(n-1), for f in [0, 1]; window maps f to the data value
+    /// lo + f (hi - lo) (used only when domain is DataValue), as vtkColorTransferFunction::
+    /// GetTable(lo, hi, n) samples. Outside the points' range the end values hold.
     std::vector<glm::vec4> table(int entries, glm::dvec2 window = {0.0, 1.0}) const;
 };
 
@@ -40,10 +59,22 @@ struct TransferFunction {
 constexpr int kTransferTableSize = 1024;
 
 /// Reads a ParaView colour-map preset file (an array of presets or one object with "RGBPoints"
-/// and optionally "Points"); presetName picks one of several (empty: the first). Throws
-/// InputError naming the file and the problem.
+/// and optionally "Points"); presetName picks one of several (empty: the first continuous one;
+/// where several presets share the name, the continuous one). Categorical (IndexedColors)
+/// presets and bad files throw InputError naming the file and the problem.
 TransferFunction readParaViewTransferFunction(const std::filesystem::path& path,
                                               const std::string& presetName = "");
+
+/// One entry of a preset file, for listings (`keylight presets`).
+struct PresetSummary {
+    std::string name;
+    std::string colorSpace; ///< as written in the file ("Lab", "CIELAB", ...); "" when absent
+    std::size_t colorPoints = 0;
+    std::size_t opacityPoints = 0; ///< 0 where the preset has no "Points"
+    bool categorical = false;      ///< IndexedColors: not usable as a continuous map
+};
+/// Every preset in a ParaView file, in file order, usable or not.
+std::vector<PresetSummary> listParaViewPresets(const std::filesystem::path& path);
 /// Writes one preset in ParaView's format (so a built-in can be edited in ParaView).
 void writeParaViewTransferFunction(const std::filesystem::path& path, const TransferFunction& tf);
 
@@ -51,7 +82,13 @@ void writeParaViewTransferFunction(const std::filesystem::path& path, const Tran
 TransferFunction builtinTransferFunction(const std::string& name);
 std::vector<std::string> builtinTransferFunctionNames();
 
-/// A file path (if it exists or ends in .json) or a built-in preset name.
+/// The continuous colour maps ParaView 5.11 ships (data/paraview_presets.json, embedded), each
+/// rescaled to normalized x in [0, 1] as ParaView rescales a preset to the data range, with a
+/// linear opacity ramp 0 -> 1.
+const std::vector<TransferFunction>& paraViewPresets();
+
+/// A file path (if it exists or ends in .json), a built-in preset name or the name of one of
+/// paraViewPresets().
 TransferFunction loadTransferFunction(const std::string& fileOrPreset);
 
 } // namespace keylight

@@ -14,6 +14,7 @@ packages=(
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
   libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
   xvfb xauth libgl1-mesa-dri                      # headless viewer tests
+  python3-vtk9                                    # io_tf_vtk_reference: VTK's own colour maps (52 MB)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -5,6 +5,7 @@
 #include "tests/support/test_support.h"
 
 #include <cmath>
+#include <glm/gtc/epsilon.hpp>
 
 using namespace keylight;
 using namespace keylight::test;
@@ -109,10 +110,104 @@ TEST_CASE("no colours means white; no opacity points is an error", "[tf][M4][bad
 }
 
 TEST_CASE("repeated x makes a step", "[tf][M4]") {
+    // VTK 9.1's rule: a sample on the step takes the first of the two points, above it the second.
     const auto t = ramp({{0.0, 0.0}, {0.5, 0.0}, {0.5, 1.0}, {1.0, 1.0}}).table(5);
     CHECK(t[1].a == 0.0f);
-    CHECK(t[2].a == 1.0f);
+    CHECK(t[2].a == 0.0f);
     CHECK(t[3].a == 1.0f);
+    const auto c =
+        ramp({{0.0, 1.0}}, {{0.0, {1, 0, 0}}, {0.5, {1, 0, 0}}, {0.5, {0, 0, 1}}}).table(201);
+    CHECK(c[100] == glm::vec4(1, 0, 0, 1));
+    CHECK(c[101] == glm::vec4(0, 0, 1, 1));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Colour spaces (tests/io/vtk_reference_test.py compares them all with VTK itself; these are
+// the hand-checkable cases that run without VTK).
+
+TEST_CASE("colour spaces interpolate as vtkColorTransferFunction does", "[tf][colorspace]") {
+    auto tf = ramp({{0.0, 1.0}}, {{0.0, {1, 0, 0}}, {1.0, {0, 0, 1}}});
+    SECTION("RGB is linear") {
+        CHECK(glm::all(glm::epsilonEqual(tf.color(0.5), glm::dvec3(0.5, 0, 0.5), 1e-12)));
+    }
+    SECTION("HSV without wrap goes through green (hue 0 -> 2/3), with wrap through magenta") {
+        tf.colorSpace = ColorSpace::HSV;
+        CHECK(glm::all(glm::epsilonEqual(tf.color(0.5), glm::dvec3(0, 1, 0), 1e-12)));
+        tf.hsvWrap = true; // 0 -> -1/3 the short way: hue 5/6 half way
+        CHECK(glm::all(glm::epsilonEqual(tf.color(0.5), glm::dvec3(1, 0, 1), 1e-12)));
+    }
+    SECTION("Lab goes through CIELAB: half way between red and blue is darker than RGB's") {
+        tf.colorSpace = ColorSpace::Lab;
+        const glm::dvec3 c = tf.color(0.5);
+        CHECK(c.g == Approx(0.0).margin(1e-9));
+        CHECK(c.r > 0.5); // gamma: the sRGB value of a Lab mid-point is above the linear mean
+        CHECK(c.b > 0.5);
+        CHECK(glm::all(glm::epsilonEqual(tf.color(0.0), glm::dvec3(1, 0, 0), 1e-9)));
+    }
+    SECTION("Diverging passes through a near-white half way between two saturated hues") {
+        tf.colorSpace = ColorSpace::Diverging;
+        const glm::dvec3 c = tf.color(0.5);
+        CHECK(std::min({c.r, c.g, c.b}) > 0.8);
+    }
+    SECTION("Step: an interval takes its right point's colour; a point its own") {
+        tf.colors = {{0.0, {1, 0, 0}}, {0.5, {0, 1, 0}}, {1.0, {0, 0, 1}}};
+        tf.colorSpace = ColorSpace::Step;
+        CHECK(tf.color(0.0) == glm::dvec3(1, 0, 0));
+        CHECK(tf.color(0.25) == glm::dvec3(0, 1, 0));
+        CHECK(tf.color(0.5) == glm::dvec3(0, 1, 0));
+        CHECK(tf.color(0.5000001) == glm::dvec3(0, 0, 1));
+        CHECK(tf.color(2.0) == glm::dvec3(0, 0, 1));
+    }
+}
+
+TEST_CASE("ParaView's embedded colour maps: all 128 continuous presets, normalized",
+          "[tf][colorspace][paraview]") {
+    const auto& all = paraViewPresets();
+    CHECK(all.size() == 128);
+    int lab = 0, step = 0, diverging = 0, hsv = 0;
+    for (const auto& tf : all) {
+        INFO(tf.name);
+        CHECK(tf.domain == TfDomain::Normalized);
+        CHECK(tf.colors.front().x == 0.0);
+        CHECK(tf.colors.back().x == 1.0);
+        lab += tf.colorSpace == ColorSpace::Lab;
+        step += tf.colorSpace == ColorSpace::Step;
+        diverging += tf.colorSpace == ColorSpace::Diverging;
+        hsv += tf.colorSpace == ColorSpace::HSV;
+    }
+    CHECK(lab == 94); // 93 "Lab" and one "CIELAB"
+    CHECK(step == 10);
+    CHECK(diverging == 6);
+    CHECK(hsv == 2);
+    const auto viridis = loadTransferFunction("Viridis (matplotlib)");
+    CHECK(viridis.colorSpace == ColorSpace::Diverging);
+    CHECK(viridis.nanColor == glm::dvec3(1, 0, 0));
+    CHECK(viridis.table(kTransferTableSize).back().a == 1.0f);
+}
+
+TEST_CASE("categorical presets are refused once; a shared name picks the continuous one",
+          "[tf][paraview][bad-input]") {
+    const fs::path dir = scratchDir("io_tf_categorical");
+    writeText(dir / "mixed.json", R"([
+  {"Name": "Blues", "IndexedColors": [1, 1, 1, 0, 0, 1], "Annotations": ["0", "a", "1", "b"]},
+  {"Name": "Set1", "IndexedColors": [1, 0, 0]},
+  {"Name": "Blues", "ColorSpace": "Lab", "RGBPoints": [0, 1, 1, 1, 1, 0, 0, 1]},
+  {"Name": "twice", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]},
+  {"Name": "twice", "ColorSpace": "Step", "RGBPoints": [0, 0, 0, 0, 1, 1, 1, 1]}
+])");
+    const auto blues = readParaViewTransferFunction(dir / "mixed.json", "Blues");
+    CHECK(blues.colorSpace == ColorSpace::Lab);
+    CHECK(readParaViewTransferFunction(dir / "mixed.json").name == "Blues"); // first continuous
+    CHECK(readParaViewTransferFunction(dir / "mixed.json", "twice").colorSpace == ColorSpace::RGB);
+    requireInputError([&] { readParaViewTransferFunction(dir / "mixed.json", "Set1"); },
+                      {"mixed.json", "'Set1'", "categorical", "IndexedColors", "RGBPoints"});
+    const auto list = listParaViewPresets(dir / "mixed.json");
+    REQUIRE(list.size() == 5);
+    CHECK(list[0].categorical);
+    CHECK(list[0].colorPoints == 2);
+    CHECK(list[2].colorSpace == "Lab");
+    CHECK(list[2].colorPoints == 2);
+    CHECK_FALSE(list[2].categorical);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -159,10 +254,16 @@ TEST_CASE("ParaView JSON round trip", "[tf][paraview][roundtrip]") {
     tf.domain = TfDomain::DataValue;
     tf.colors = {{-100.5, {0.1, 0.2, 0.3}}, {0.0, {1.0 / 3.0, 0.5, 0.75}}, {2500.25, {1, 1, 1}}};
     tf.opacity = {{-100.5, 0.0, 0.3, 0.2}, {40.0, 0.123456789, 0.5, 0.0}, {2500.25, 0.9, 0.7, 1.0}};
+    tf.colorSpace = ColorSpace::HSV;
+    tf.hsvWrap = true;
+    tf.nanColor = glm::dvec3(0.25, 0.5, 1.0);
     writeParaViewTransferFunction(dir / "custom.json", tf);
     const auto back = readParaViewTransferFunction(dir / "custom.json");
     CHECK(back.name == tf.name);
     CHECK(back.domain == TfDomain::DataValue);
+    CHECK(back.colorSpace == ColorSpace::HSV);
+    CHECK(back.hsvWrap);
+    CHECK(back.nanColor == tf.nanColor);
     REQUIRE(back.colors.size() == tf.colors.size());
     REQUIRE(back.opacity.size() == tf.opacity.size());
     for (std::size_t i = 0; i < tf.colors.size(); ++i) {
@@ -226,8 +327,12 @@ TEST_CASE("bad ParaView files are input errors naming the file and the problem",
     bad("norgb.json", R"([{"Name": "n", "Points": [0, 1, 0.5, 0]}])", {"RGBPoints"});
     bad("empty.json", "[]", {"empty"});
     bad("string.json", R"([{"RGBPoints": [0, "a", 0, 0]}])", {"RGBPoints", "not a number"});
-    bad("space.json", R"([{"ColorSpace": "Step", "RGBPoints": [0, 0, 0, 0]}])",
-        {"ColorSpace", "Step"});
+    bad("space.json", R"([{"ColorSpace": "Lab/CIEDE2000", "RGBPoints": [0, 0, 0, 0]}])",
+        {"ColorSpace", "Lab/CIEDE2000", "Step"});
+    bad("log.json", R"([{"UseLogScale": true, "RGBPoints": [1, 0, 0, 0, 10, 1, 1, 1]}])",
+        {"UseLogScale"});
+    bad("nan.json", R"([{"NanColor": [1, 2, 0], "RGBPoints": [0, 0, 0, 0]}])",
+        {"NanColor", "[0, 1]"});
     bad("names.json",
         R"([{"Name": "alpha", "RGBPoints": [0, 0, 0, 0]}, {"Name": "beta", "RGBPoints": [0, 0, 0, 0]}])",
         {"no preset named 'gamma'", "'alpha', 'beta'"}, "gamma");
