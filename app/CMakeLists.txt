@@ -7,6 +7,7 @@ add_executable(keylight
   cmd_diff.cpp
   cmd_bench.cpp
   cmd_view.cpp
+  cmd_presets.cpp
   cli_common.h
   commands.h)
 target_link_libraries(keylight PRIVATE keylight_host keylight_reference keylight_compare

@@ -9,5 +9,6 @@ void addDevicesCommand(CLI::App& app);
 void addDiffCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
+void addPresetsCommand(CLI::App& app);
 
 } // namespace keylight::cli

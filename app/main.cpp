@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     keylight::cli::addDiffCommand(app);
     keylight::cli::addBenchCommand(app);
     keylight::cli::addViewCommand(app);
+    keylight::cli::addPresetsCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
             what = (argc > 1 && argv[1][0] != '-'
                         ? "unknown subcommand '" + std::string(argv[1]) + "'; "
                         : std::string()) +
-                   "expected a subcommand: render, devices, diff, bench or view";
+                   "expected a subcommand: render, devices, diff, bench, view or presets";
         std::fprintf(stderr,
                      "keylight: error: %s\nrun 'keylight --help' or 'keylight SUBCOMMAND --help' "
                      "for usage\n",

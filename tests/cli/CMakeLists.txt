@@ -5,3 +5,8 @@ keylight_add_test(NAME cli_bad_input LABELS cli
   SOURCES bad_input_test.cpp LIBS keylight_common ZLIB::ZLIB)
 target_compile_definitions(cli_bad_input PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(cli_bad_input keylight)
+
+# `keylight presets`: the names --tf accepts and a file's presets.
+keylight_add_test(NAME cli_presets LABELS cli SOURCES presets_test.cpp LIBS keylight_common)
+target_compile_definitions(cli_presets PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
+add_dependencies(cli_presets keylight)
