@@ -21,6 +21,7 @@ add_library(keylight_viewer STATIC
   viewer.cpp
   render_worker.cpp
   view_controls.cpp
+  tf_editor.cpp
   event_script.cpp)
 target_include_directories(keylight_viewer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(keylight_viewer

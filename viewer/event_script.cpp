@@ -51,6 +51,19 @@ struct EventReader {
             throw fail(key, "expected true or false, got " + it->dump());
         return it->get<bool>();
     }
+    std::size_t index() const {
+        const json& v = need("index");
+        if (!v.is_number_integer() || v.get<long long>() < 0)
+            throw fail("index", "expected a point index (an integer >= 0), got " + v.dump());
+        return std::size_t(v.get<long long>());
+    }
+    /// [u, alpha] on the transfer-function editor, both in [0, 1].
+    glm::dvec2 tfPoint(const char* key) const {
+        const glm::dvec2 p = point(key);
+        if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0)
+            throw fail(key, "expected [u, alpha] with both in [0, 1], got " + need(key).dump());
+        return p;
+    }
     int steps() const {
         auto it = e.find("steps");
         if (it == e.end())
@@ -147,9 +160,47 @@ std::vector<Action> parseScript(const json& events, const std::string& source) {
                                            : Action::Kind::Screenshot;
             a.path = r.text("path");
             out.push_back(a);
+        } else if (type == "tf-add") {
+            a.kind = Action::Kind::TfAdd;
+            a.pos = r.tfPoint("at");
+            out.push_back(a);
+        } else if (type == "tf-move") {
+            const glm::dvec2 to = r.tfPoint("to");
+            const int n = r.steps();
+            a.kind = Action::Kind::TfPress;
+            a.index = r.index();
+            out.push_back(a);
+            a.kind = Action::Kind::TfMove;
+            // The start is wherever the point is when the drag runs: steps interpolate from it.
+            for (int k = 1; k <= n; ++k) {
+                a.pos = to;
+                a.fraction = double(k) / n;
+                out.push_back(a);
+            }
+            a.kind = Action::Kind::TfRelease;
+            out.push_back(a);
+        } else if (type == "tf-delete") {
+            a.kind = Action::Kind::TfDelete;
+            a.index = r.index();
+            out.push_back(a);
+        } else if (type == "tf-preset") {
+            a.kind = Action::Kind::TfPreset;
+            a.name = r.text("name");
+            out.push_back(a);
+        } else if (type == "tf-window") {
+            a.kind = Action::Kind::TfWindow;
+            a.pos = r.point("range");
+            if (!(a.pos.x < a.pos.y))
+                throw r.fail("range", "expected [lo, hi] with lo < hi, got " + e["range"].dump());
+            out.push_back(a);
+        } else if (type == "tf-export") {
+            a.kind = Action::Kind::TfExport;
+            a.path = r.text("path");
+            out.push_back(a);
         } else {
             throw InputError(where + ": unknown type; expected drag, light-drag, gizmo-drag, "
-                                     "wheel, key, set, save-view, load-view or screenshot");
+                                     "wheel, key, set, save-view, load-view, screenshot, tf-add, "
+                                     "tf-move, tf-delete, tf-preset, tf-window or tf-export");
         }
     }
     return out;

@@ -2,6 +2,7 @@
 
 #include "common/error.h"
 #include "host/renderer.h"
+#include "viewer/tf_editor.h"
 
 #include <chrono>
 #include <cmath>
@@ -156,6 +157,14 @@ void RenderWorker::doLoad(LoadJob job) {
         const Volume volume = job.loader();
         renderer_.reset(); // free the old volume's buffers before allocating the new ones
         renderer_ = std::make_unique<Renderer>(ctx_, volume, job.tf);
+        auto counts =
+            std::make_shared<const std::vector<double>>(histogram(volume, kHistogramBins));
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            status_.histogram = std::move(counts);
+            status_.window = {volume.windowLo, volume.windowHi};
+            ++status_.loads;
+        }
         char text[256];
         std::snprintf(text, sizeof text, "%s: %dx%dx%d, spacing %g,%g,%g", job.label.c_str(),
                       volume.dims.x, volume.dims.y, volume.dims.z, volume.spacing.x,

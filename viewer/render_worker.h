@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace keylight {
 class Renderer;
@@ -36,15 +37,21 @@ struct Frame {
 
 /// What the UI shows while nothing is drawn yet, or after a failure.
 struct WorkerStatus {
-    bool loading = false;       ///< a volume load (or the device opening) is in progress
-    bool ready = false;         ///< a volume is loaded and frames can be rendered
-    std::string what;           ///< what is being loaded, or the loaded volume's description
-    double loadingSeconds = 0;  ///< since the load started
-    std::string error;          ///< the last failure (load or render); empty if none
-    std::uint64_t lastDone = 0; ///< id of the newest finished (or failed) render request
-    bool idle = true;           ///< nothing pending and nothing running
-    std::string device;         ///< device name once opened
+    bool loading = false;        ///< a volume load (or the device opening) is in progress
+    bool ready = false;          ///< a volume is loaded and frames can be rendered
+    std::string what;            ///< what is being loaded, or the loaded volume's description
+    double loadingSeconds = 0;   ///< since the load started
+    std::string error;           ///< the last failure (load or render); empty if none
+    std::uint64_t lastDone = 0;  ///< id of the newest finished (or failed) render request
+    bool idle = true;            ///< nothing pending and nothing running
+    std::string device;          ///< device name once opened
+    std::uint64_t loads = 0;     ///< volumes loaded so far (the TF editor starts over on each)
+    glm::dvec2 window{0.0, 1.0}; ///< the loaded volume's raw values at f = 0 and f = 1
+    std::shared_ptr<const std::vector<double>> histogram; ///< its f, in kHistogramBins bins
 };
+
+/// Bins of the histogram under the transfer-function editor's curve.
+constexpr int kHistogramBins = 256;
 
 class RenderWorker {
 public:

@@ -5,6 +5,7 @@
 #include "common/transfer_function.h"
 #include "viewer/event_script.h"
 #include "viewer/render_worker.h"
+#include "viewer/tf_editor.h"
 #include "viewer/view_controls.h"
 
 #include <GLFW/glfw3.h>
@@ -164,6 +165,9 @@ public:
             script_ = loadScript(o_.script);
         scripted_ = !o_.script.empty() || !o_.screenshot.empty();
         tfFile_ = fs::exists(state_.transferFunction) ? state_.transferFunction : "";
+        colorMaps_ = builtinTransferFunctionNames();
+        for (const auto& tf : paraViewPresets())
+            colorMaps_.push_back(tf.name);
         startLoad(state_.volume, loadTf(state_.transferFunction, state_.volume));
     }
 
@@ -174,6 +178,11 @@ public:
             else
                 glfwWaitEventsTimeout(1.0 / 30.0);
             status_ = worker_.status();
+            if (status_.ready && status_.loads != editorLoads_) {
+                editorLoads_ = status_.loads;
+                editor_.reset(currentTf_, status_.window);
+                tfEdited_ = false;
+            }
             if (!status_.error.empty() && scripted_)
                 throw Error("keylight view: " + status_.error);
             takeFrame();
@@ -214,7 +223,7 @@ public:
     }
 
 private:
-    enum class Drag { None, Orbit, Light, Gizmo };
+    enum class Drag { None, Orbit, Light, Gizmo, TfPoint };
 
     // ---- state changes shared by the person and the script -------------------------------
 
@@ -223,6 +232,7 @@ private:
     }
 
     void startLoad(const std::string& volume, TransferFunction tf) {
+        currentTf_ = tf;
         auto loader = o_.loadVolume;
         worker_.load([loader, volume] { return loader(volume); }, std::move(tf),
                      volume.empty() ? "built-in scene" : fs::path(volume).filename().string());
@@ -237,10 +247,15 @@ private:
         const bool newVolume = v.volume != state_.volume;
         if (newVolume || v.transferFunction != state_.transferFunction) {
             TransferFunction tf = loadTf(v.transferFunction, v.volume);
-            if (newVolume)
+            if (newVolume) {
                 startLoad(v.volume, std::move(tf));
-            else
+            } else {
+                currentTf_ = tf;
+                if (editor_.active())
+                    editor_.reset(tf, editor_.volumeWindow());
+                tfEdited_ = false;
                 worker_.setTransferFunction(std::move(tf));
+            }
             requestedKey_.clear();
             lastFullKey_.clear();
         }
@@ -255,7 +270,7 @@ private:
 
     void move(glm::dvec2 pos) {
         const glm::dvec2 d = pos - dragLast_;
-        if (drag_ == Drag::None || (d.x == 0 && d.y == 0))
+        if (drag_ == Drag::None || drag_ == Drag::TfPoint || (d.x == 0 && d.y == 0))
             return;
         RenderParams& p = state_.params;
         const glm::ivec2 size(p.width, p.height);
@@ -273,10 +288,14 @@ private:
 
     void release() { drag_ = Drag::None; }
 
+    std::string unexportedNote() const {
+        return tfEdited_ ? " (the transfer-function edits are not in it: export them first)" : "";
+    }
+
     void key(const std::string& k, bool ctrl) {
         if (ctrl && k == "S") {
             saveView(viewFile_, state_);
-            message("saved the view to " + viewFile_);
+            message("saved the view to " + viewFile_ + unexportedNote());
         } else if (ctrl && k == "O") {
             applyView(loadView(viewFile_));
             message("loaded the view from " + viewFile_);
@@ -306,6 +325,77 @@ private:
         else
             j[param] = value;
         applyView(viewFromJson(j, source));
+    }
+
+    // ---- the transfer-function editor (person and script alike) -------------------------
+
+    TfEditor& editor() {
+        if (!editor_.active())
+            throw InputError("the transfer-function editor starts once the volume is loaded");
+        return editor_;
+    }
+
+    /// Only the transfer function changed: the renderer rebuilds what depends on it (the light
+    /// volume and the occupancy grid), not the shape volume.
+    void tfChanged() {
+        worker_.setTransferFunction(editor_.function());
+        tfEdited_ = true;
+        requestedKey_.clear();
+        lastFullKey_.clear();
+    }
+
+    void tfAdd(glm::dvec2 at) {
+        editor().addPoint(at.x, at.y);
+        tfChanged();
+    }
+
+    void tfPress(std::size_t i) {
+        const auto& points = editor().function().opacity;
+        if (i >= points.size())
+            throw InputError("no opacity point " + std::to_string(i) +
+                             "; the transfer function "
+                             "has " +
+                             std::to_string(points.size()));
+        drag_ = Drag::TfPoint;
+        tfDragIndex_ = i;
+        tfDragStart_ = {editor_.toAxis(points[i].x), points[i].alpha};
+        moved_ = false;
+    }
+
+    /// Moves the dragged point a fraction of the way from where the drag started to `to`.
+    void tfMove(glm::dvec2 to, double fraction) {
+        if (drag_ != Drag::TfPoint)
+            return;
+        const glm::dvec2 at = tfDragStart_ + (to - tfDragStart_) * fraction;
+        editor_.movePoint(tfDragIndex_, at.x, at.y);
+        tfChanged();
+        moved_ = true;
+        lastMove_ = seconds();
+    }
+
+    void tfDelete(std::size_t i) {
+        editor().deletePoint(i);
+        tfChanged();
+    }
+
+    void tfPreset(const std::string& name) {
+        editor().setColorMap(loadTransferFunction(name));
+        tfChanged();
+    }
+
+    void tfWindow(double lo, double hi) {
+        editor().setWindow(lo, hi);
+        tfChanged();
+    }
+
+    /// Writes the edited function; the view then names the file, so a saved view renders it.
+    void tfExport(const std::string& path) {
+        editor().exportTo(path, o_.force);
+        state_.transferFunction = path;
+        tfFile_ = path;
+        currentTf_ = editor_.function();
+        tfEdited_ = false;
+        message("exported the transfer function to " + path);
     }
 
     void screenshot(const std::string& path, bool mayReplace) {
@@ -425,13 +515,37 @@ private:
             break;
         case Action::Kind::SaveView:
             saveView(a.path, state_);
-            message("saved the view to " + a.path);
+            message("saved the view to " + a.path + unexportedNote());
             break;
         case Action::Kind::LoadView:
             applyView(loadView(a.path));
             break;
         case Action::Kind::Screenshot:
             screenshot(a.path, o_.force);
+            break;
+        case Action::Kind::TfAdd:
+            tfAdd(a.pos);
+            break;
+        case Action::Kind::TfPress:
+            tfPress(a.index);
+            break;
+        case Action::Kind::TfMove:
+            tfMove(a.pos, a.fraction);
+            break;
+        case Action::Kind::TfRelease:
+            release();
+            break;
+        case Action::Kind::TfDelete:
+            tfDelete(a.index);
+            break;
+        case Action::Kind::TfPreset:
+            tfPreset(a.name);
+            break;
+        case Action::Kind::TfWindow:
+            tfWindow(a.pos.x, a.pos.y);
+            break;
+        case Action::Kind::TfExport:
+            tfExport(a.path);
             break;
         }
     }
@@ -518,7 +632,7 @@ private:
         const ImVec2 m = io.MousePos;
         const bool overImage =
             !io.WantCaptureMouse && m.x >= lo.x && m.x < hi.x && m.y >= lo.y && m.y < hi.y;
-        if (drag_ != Drag::Gizmo) {
+        if (drag_ != Drag::Gizmo && drag_ != Drag::TfPoint) {
             if (overImage && ImGui::IsMouseClicked(ImGuiMouseButton_Left))
                 press(toImage(m), io.KeyShift, false);
             if (drag_ != Drag::None && ImGui::IsMouseDown(ImGuiMouseButton_Left))
@@ -589,6 +703,124 @@ private:
         ImGui::SameLine();
         ImGui::TextWrapped("Key light: drag the ball (or Shift+drag the image). Filled: in "
                            "front, ring: behind the volume.");
+    }
+
+    /// Histogram (log count) under the opacity curve, the colour bar, and the editor's controls.
+    void drawTfEditor() {
+        if (!editor_.active() ||
+            !ImGui::CollapsingHeader("transfer-function editor", ImGuiTreeNodeFlags_DefaultOpen))
+            return;
+        const TransferFunction& tf = editor_.function();
+        const float width = ImGui::GetContentRegionAvail().x, height = 110.0f, bar = 12.0f;
+        const ImVec2 at = ImGui::GetCursorScreenPos();
+        ImGui::InvisibleButton("tf canvas", ImVec2(width, height),
+                               ImGuiButtonFlags_MouseButtonLeft |
+                                   ImGuiButtonFlags_MouseButtonRight);
+        const auto toCanvas = [&](ImVec2 m) {
+            return glm::dvec2(std::clamp((m.x - at.x) / width, 0.0f, 1.0f),
+                              std::clamp(1.0f - (m.y - at.y) / height, 0.0f, 1.0f));
+        };
+        const glm::dvec2 mouse = toCanvas(ImGui::GetIO().MousePos);
+        const double du = 7.0 / width, da = 7.0 / height; // a handle's radius, in axis units
+        if (ImGui::IsItemActivated() && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+            const int near = editor_.pointNear(mouse.x, mouse.y, du, da);
+            guarded([&] {
+                if (near >= 0) {
+                    tfPress(std::size_t(near));
+                } else {
+                    const std::size_t added = editor_.addPoint(mouse.x, mouse.y);
+                    tfChanged();
+                    tfPress(added);
+                }
+            });
+        }
+        if (ImGui::IsItemActive() && drag_ == Drag::TfPoint &&
+            ImGui::IsMouseDown(ImGuiMouseButton_Left))
+            guarded([&] { tfMove(mouse, 1.0); });
+        if (ImGui::IsItemDeactivated() && drag_ == Drag::TfPoint)
+            release();
+        if (ImGui::IsItemClicked(ImGuiMouseButton_Right)) {
+            const int near = editor_.pointNear(mouse.x, mouse.y, du, da);
+            if (near >= 0)
+                guarded([&] { tfDelete(std::size_t(near)); });
+        }
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("click: add a point, drag: move it, right-click: delete it\n"
+                              "value %.4g, opacity %.3f",
+                              editor_.toData(mouse.x), mouse.y);
+
+        ImDrawList* dl = ImGui::GetWindowDrawList();
+        dl->AddRectFilled(at, ImVec2(at.x + width, at.y + height), IM_COL32(30, 32, 38, 255));
+        // Histogram: log(1 + count) of the voxels whose value falls under each column.
+        if (status_.histogram && !status_.histogram->empty()) {
+            const auto& h = *status_.histogram;
+            const double top = std::log1p(*std::max_element(h.begin(), h.end()));
+            const glm::dvec2 vw = editor_.volumeWindow();
+            for (int px = 0; px < int(width); ++px) {
+                const double f = (editor_.toData((px + 0.5) / width) - vw.x) / (vw.y - vw.x);
+                if (f < 0.0 || f > 1.0 || top <= 0.0)
+                    continue;
+                const double c = h[std::min(h.size() - 1, std::size_t(f * double(h.size())))];
+                const float y = float(std::log1p(c) / top) * height;
+                dl->AddLine(ImVec2(at.x + px + 0.5f, at.y + height),
+                            ImVec2(at.x + px + 0.5f, at.y + height - y),
+                            IM_COL32(90, 95, 110, 255));
+            }
+        }
+        // Opacity curve, then the point handles.
+        std::vector<ImVec2> curve;
+        for (int px = 0; px <= int(width); px += 2) {
+            const double a = tf.alpha(editor_.toData(px / width));
+            curve.emplace_back(at.x + px, at.y + float(1.0 - a) * height);
+        }
+        dl->AddPolyline(curve.data(), int(curve.size()), IM_COL32(255, 255, 255, 230), 0, 1.5f);
+        for (std::size_t i = 0; i < tf.opacity.size(); ++i) {
+            const double u = editor_.toAxis(tf.opacity[i].x);
+            if (u < -0.001 || u > 1.001)
+                continue;
+            const ImVec2 c(at.x + float(u) * width,
+                           at.y + float(1.0 - tf.opacity[i].alpha) * height);
+            const bool dragged = drag_ == Drag::TfPoint && i == tfDragIndex_;
+            dl->AddCircleFilled(
+                c, 5.0f, dragged ? IM_COL32(255, 220, 120, 255) : IM_COL32(240, 240, 240, 255));
+        }
+        // The colour map under the canvas.
+        const ImVec2 barAt = ImGui::GetCursorScreenPos();
+        for (int px = 0; px < int(width); ++px) {
+            const glm::dvec3 c = tf.color(editor_.toData((px + 0.5) / width));
+            dl->AddLine(
+                ImVec2(barAt.x + px + 0.5f, barAt.y), ImVec2(barAt.x + px + 0.5f, barAt.y + bar),
+                IM_COL32(int(c.r * 255 + 0.5), int(c.g * 255 + 0.5), int(c.b * 255 + 0.5), 255));
+        }
+        ImGui::Dummy(ImVec2(width, bar));
+
+        if (ImGui::BeginCombo("colour map", editor_.colorMapName().c_str())) {
+            for (std::size_t i = 0; i < colorMaps_.size(); ++i) {
+                if (i == builtinTransferFunctionNames().size())
+                    ImGui::Separator(); // ParaView's maps after the built-ins
+                if (ImGui::Selectable(colorMaps_[i].c_str(),
+                                      colorMaps_[i] == editor_.colorMapName()))
+                    guarded([&] { tfPreset(colorMaps_[i]); });
+            }
+            ImGui::EndCombo();
+        }
+        if (!ImGui::IsAnyItemActive()) {
+            windowEdit_[0] = editor_.window().x;
+            windowEdit_[1] = editor_.window().y;
+        }
+        ImGui::InputScalarN("window", ImGuiDataType_Double, windowEdit_, 2, nullptr, nullptr,
+                            "%.4g", ImGuiInputTextFlags_EnterReturnsTrue);
+        if (ImGui::IsItemDeactivatedAfterEdit())
+            guarded([&] { tfWindow(windowEdit_[0], windowEdit_[1]); });
+        ImGui::SameLine();
+        if (ImGui::SmallButton("data"))
+            guarded([&] { tfWindow(editor_.volumeWindow().x, editor_.volumeWindow().y); });
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("rescale the transfer function to the volume's data range");
+        ImGui::InputText("##tfexport", &tfExportPath_);
+        ImGui::SameLine();
+        if (ImGui::Button("export TF"))
+            guarded([&] { tfExport(tfExportPath_); });
     }
 
     void drawPanel() {
@@ -670,6 +902,7 @@ private:
         ImGui::SameLine();
         if (ImGui::Button("load TF"))
             guarded([&] { setTf(tfFile_); });
+        drawTfEditor();
 
         ImGui::Separator();
         drawGizmo();
@@ -714,6 +947,16 @@ private:
     bool scripted_ = false, scriptStarted_ = false;
     std::map<std::string, KernelStat> startTotals_;
     std::pair<long, long> startFrames_{0, 0};
+
+    TfEditor editor_;
+    TransferFunction currentTf_; ///< what the worker was last given, before any edit
+    std::uint64_t editorLoads_ = 0;
+    bool tfEdited_ = false;
+    std::size_t tfDragIndex_ = 0;
+    glm::dvec2 tfDragStart_{0.0};
+    std::vector<std::string> colorMaps_;
+    std::string tfExportPath_ = "keylight-tf.json";
+    double windowEdit_[2] = {0.0, 1.0};
 
     Drag drag_ = Drag::None;
     glm::dvec2 dragLast_{0.0};

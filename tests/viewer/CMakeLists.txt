@@ -13,13 +13,15 @@ endif()
 
 keylight_add_test(NAME viewer_controls LABELS unit
   SOURCES view_controls_test.cpp LIBS keylight_viewer)
+keylight_add_test(NAME viewer_tf_editor LABELS unit
+  SOURCES tf_editor_test.cpp LIBS keylight_viewer nlohmann_json::nlohmann_json)
 
 add_executable(viewer_script_tests script_test.cpp)
 target_link_libraries(viewer_script_tests PRIVATE keylight_test_main keylight_compare
   keylight_host keylight_flags nlohmann_json::nlohmann_json)
 target_compile_definitions(viewer_script_tests PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(viewer_script_tests keylight)
-foreach(group camera light no-display)
+foreach(group camera light tf-editor no-display)
   keylight_add_test(NAME viewer_script_${group} TARGET viewer_script_tests LABELS viewer
     ARGS "[${group}]")
 endforeach()

@@ -134,6 +134,62 @@ TEST_CASE("a scripted light drag of N steps builds exactly N light volumes", "[l
     CHECK(enqueues(more, "light_volume") == 3 + 1);
 }
 
+TEST_CASE("transfer-function edits rebuild the light only, and the export renders the same frame",
+          "[tf-editor]") {
+    requireViewerEnvironment();
+    const fs::path dir = test::scratchDir("viewer_script_tf_editor");
+    const fs::path exported = dir / "edited.json";
+    const int moveSteps = 3;
+    const json events = {
+        {{"type", "tf-preset"}, {"name", "Viridis (matplotlib)"}},
+        {{"type", "tf-add"}, {"at", {0.55, 0.7}}},
+        {{"type", "tf-move"}, {"index", 3}, {"to", {0.4, 0.35}}, {"steps", moveSteps}},
+        {{"type", "tf-delete"}, {"index", 1}},
+        {{"type", "tf-window"}, {"range", {0.05, 0.95}}},
+        {{"type", "tf-export"}, {"path", exported.string()}},
+        {{"type", "save-view"}, {"path", (dir / "saved.json").string()}},
+    };
+    const json stats = runScript(dir, events);
+    // Every edit builds one light volume; none runs the shape filter (METHOD.md's table).
+    const int edits = 1 + 1 + moveSteps + 1 + 1;
+    CHECK(enqueues(stats, "light_volume") == std::uint64_t(edits));
+    CHECK(enqueues(stats, "shape_filter") == 0);
+    // The drag is interactive: one preview per step, then the refine.
+    CHECK(stats["script_frames"]["preview"] == moveSteps);
+
+    REQUIRE(fs::exists(exported));
+    const json tf = json::parse(readText(exported));
+    REQUIRE(tf.is_array());
+    CHECK(tf[0]["ColorSpace"] == "Diverging");
+    CHECK(tf[0]["RGBPoints"].size() == 256 * 4);
+    CHECK(tf[0]["Points"].size() == 8 * 4); // the scene's 8 points, one added, one deleted
+    CHECK(loadView(dir / "saved.json").transferFunction == exported.string());
+
+    // `keylight render --tf exported.json` of the viewer's view: the same frame.
+    REQUIRE(run(kBinary + " render --scene-size 96 --float " + shellQuote(dir / "render.pfm") +
+                    " --view " + shellQuote(dir / "saved.json") + " --tf " + shellQuote(exported),
+                dir / "render") == 0);
+    const DiffMetrics m =
+        compareImages(readImage(dir / "viewer.pfm"), readImage(dir / "render.pfm"), 1e-6);
+    std::printf("viewer vs render --tf exported.json: max abs %.3g, PSNR %.1f dB\n", m.maxAbs,
+                m.psnr);
+    CHECK(m.maxAbs <= 1e-5);
+    // And the edits changed the picture: the scene's own preset renders differently.
+    REQUIRE(run(kBinary + " render --scene-size 96 --float " + shellQuote(dir / "scene.pfm") +
+                    " --view " + shellQuote(dir / "saved.json") + " --tf scene",
+                dir / "scene") == 0);
+    CHECK(compareImages(readImage(dir / "viewer.pfm"), readImage(dir / "scene.pfm"), 1e-6).maxAbs >
+          0.05);
+
+    // A point that does not exist is a scripted input error naming the event.
+    writeScript(dir / "bad.json", json::parse(R"([{"type":"tf-delete","index":40}])"));
+    CHECK(run("xvfb-run -a " + kBinary + " view" + kSmall + " --script " +
+                  shellQuote(dir / "bad.json"),
+              dir / "bad") == 1);
+    CHECK_THAT(readText(dir / "bad.err"),
+               Catch::Contains("event 0 (tf-delete)") && Catch::Contains("no opacity point 40"));
+}
+
 TEST_CASE("without a display the viewer fails with a message and exit code 1", "[no-display]") {
     const fs::path dir = test::scratchDir("viewer_script_no_display");
     writeScript(dir / "events.json", json::array());
