@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/image.h"
 #include "common/params.h"
+#include "common/progress.h"
 #include "common/scene.h"
 #include "common/storage.h"
 #include "common/transfer_function.h"
@@ -64,6 +65,7 @@ struct RenderOptions {
     bool profile = false;
     bool noSkip = false;
     bool noLanes = false;
+    bool quiet = false;
     int turntable = 0;
     std::string lights;
     std::string view;
@@ -320,6 +322,9 @@ void runRender(const RenderOptions& given) {
                 throw InputError("output '" + name.string() +
                                  "' is the input volume; refusing to overwrite it");
         }
+    // Reading, decompressing, normalizing, the shape pre-pass and the light sweep report here.
+    ConsoleProgress progress(progressStyleFor(stderr, o.quiet));
+    const ProgressScope progressScope(&progress);
     const auto t0 = Clock::now();
     const Volume volume = loadVolume(o);
     const TransferFunction tf = [&] {
@@ -385,6 +390,8 @@ void addRenderCommand(CLI::App& app) {
                     "Output image, .png (8-bit, clamped) or .pfm (float)");
     cmd->add_option("--float", o->floatOutput, "Also write the float image to this .pfm");
     cmd->add_flag("-f,--force", o->force, "Overwrite existing output files");
+    cmd->add_flag("-q,--quiet", o->quiet,
+                  "No progress output (otherwise a bar on a terminal, a line per stage else)");
     cmd->add_option("--mode", o->mode, "GI, GI+L, GI+O, GI+L+O, LOCAL or RDRS10")
         ->capture_default_str();
     cmd->add_option("--light", o->light,

@@ -14,6 +14,7 @@ add_library(keylight_common STATIC
   volume.cpp
   volume_io.cpp
   transfer_function.cpp
+  progress.cpp
   image_io.cpp
   params.cpp
   storage.cpp

@@ -1,6 +1,7 @@
 #include "common/volume.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -94,6 +95,7 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
                    describe(raw) + ": " + std::to_string(raw.bytes.size()) + " bytes for " +
                        std::to_string(n) + " voxels of " + voxelTypeName(raw.type));
 
+    const ProgressStage stage("normalizing");
     // M2: a NaN would poison every ray that touches it; name the voxel so the user can find it.
     if (raw.type == VoxelType::Float32) {
         for (std::size_t i = 0; i < n; ++i) {
@@ -150,8 +152,12 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     vol.f.resize(n);
     // Divide rather than multiply by a reciprocal, so uint8 gives exactly v/255 (M2).
     const double range = hi - lo;
-    for (std::size_t i = 0; i < n; ++i)
-        vol.f[i] = float(std::clamp((raw.value(i) - lo) / range, 0.0, 1.0));
+    for (std::size_t start = 0, piece = std::size_t(1) << 24; start < n; start += piece) {
+        const std::size_t end = std::min(n, start + piece);
+        for (std::size_t i = start; i < end; ++i)
+            vol.f[i] = float(std::clamp((raw.value(i) - lo) / range, 0.0, 1.0));
+        stage.update(double(end) / double(n));
+    }
     return vol;
 }
 

@@ -1,6 +1,7 @@
 #include "common/volume_io.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "common/text.h"
 
 #include <algorithm>
@@ -119,6 +120,7 @@ std::vector<std::uint8_t> readBytes(const fs::path& file, std::uint64_t offset, 
     std::ifstream in(file, std::ios::binary);
     if (!in)
         fail(header, "cannot open " + file.string());
+    const ProgressStage stage("reading " + file.filename().string());
     std::vector<std::uint8_t> bytes;
     try {
         bytes.resize(std::size_t(count));
@@ -126,8 +128,15 @@ std::vector<std::uint8_t> readBytes(const fs::path& file, std::uint64_t offset, 
         fail(header, "cannot allocate " + std::to_string(count) + " bytes for the data");
     }
     in.seekg(std::streamoff(offset));
-    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(count));
-    if (!in || std::uint64_t(in.gcount()) != count)
+    // In 64 MiB pieces, so that a long read reports its progress (common/progress.h).
+    std::uint64_t done = 0;
+    for (constexpr std::uint64_t kPiece = 1u << 26; in && done < count;) {
+        const std::uint64_t n = std::min(kPiece, count - done);
+        in.read(reinterpret_cast<char*>(bytes.data() + done), std::streamsize(n));
+        done += std::uint64_t(in.gcount());
+        stage.update(double(done) / double(count));
+    }
+    if (!in || done != count)
         fail(header, "read error in " + file.string() + " (wanted " + std::to_string(count) +
                          " bytes at offset " + std::to_string(offset) + ")");
     return bytes;
@@ -267,9 +276,11 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
     };
     std::vector<std::uint8_t> scratch(1 << 16);
     const char* kind = gzip ? "gzip" : "zlib";
+    const ProgressStage stage(std::string("decompressing ") + data.filename().string());
     const std::uint64_t total = skip + expected;
     std::uint64_t produced = 0, consumed = 0;
-    constexpr std::uint64_t kChunk = 1u << 30; // avail_in/avail_out are 32-bit
+    constexpr std::uint64_t kChunk = 1u << 30;         // avail_in/avail_out are 32-bit
+    constexpr std::uint64_t kProgressChunk = 1u << 26; // output per inflate call: progress steps
     for (;;) {
         if (zs.avail_in == 0 && consumed < in.size()) {
             zs.next_in = const_cast<Bytef*>(in.data() + consumed);
@@ -284,7 +295,7 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
         } else if (produced < total) {
             grow(produced - skip + 1);
             dst = out.data() + (produced - skip);
-            room = std::min<std::uint64_t>(out.size() - (produced - skip), kChunk);
+            room = std::min<std::uint64_t>(out.size() - (produced - skip), kProgressChunk);
         } else {
             dst = scratch.data(); // anything written here is surplus data
             room = scratch.size();
@@ -293,6 +304,7 @@ std::vector<std::uint8_t> inflateBytes(const std::vector<std::uint8_t>& in, bool
         zs.avail_out = uInt(room);
         const int rc = inflate(&zs, Z_NO_FLUSH);
         produced += room - zs.avail_out;
+        stage.update(double(produced) / double(std::max<std::uint64_t>(total, 1)));
         if (produced > total)
             fail(header, std::string("data is oversized: the ") + kind + " stream in " +
                              data.string() + " holds more than the expected " +

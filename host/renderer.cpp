@@ -1,6 +1,7 @@
 #include "host/renderer.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "host/cl_error.h"
 #include "host/raycast.h"
 #include "host/shape_volume.h"
@@ -113,7 +114,10 @@ void Renderer::computeShape() {
     shapeBuffer_ =
         allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
     ShapeFilterKernel filter(*ctx_);
+    const ProgressStage stage("shape pre-pass");
     filter(volumeBuffer_, *shapeBuffer_, dims_);
+    if (stage.reporting()) // the stage's time is the kernel's
+        ctx_->finish();
 }
 
 void Renderer::ensureShape(Storage storage) {
@@ -197,9 +201,15 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
     // Axis blending: the first sweep writes its share of L, the others add theirs.
-    for (std::size_t i = 0; i < plans.size(); ++i)
+    const ProgressStage stage("light sweep");
+    for (std::size_t i = 0; i < plans.size(); ++i) {
         kernels->sweep(plans[i], i > 0, volume, transferBuffer_, occupancyBuffer_, occupancy_.dims,
                        ringBuffer_, productBuffer_, lightBuffer_);
+        if (stage.reporting()) { // per swept axis: the sweep's slices are host/light_volume.cpp's
+            ctx_->finish();
+            stage.update(double(i + 1) / double(plans.size()));
+        }
+    }
     lightKey_ = key;
     ++lightVersion_;
 }

@@ -1,6 +1,7 @@
 #include "viewer/render_worker.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "host/renderer.h"
 #include "viewer/tf_editor.h"
 
@@ -146,8 +147,34 @@ void RenderWorker::run() {
     }
 }
 
+/// The loader's stages (common/progress.h), published in the status for the viewer's bar.
+class RenderWorker::LoadProgress : public ProgressSink {
+public:
+    explicit LoadProgress(RenderWorker& w) : w_(w) {}
+    void begin(const std::string& stage) override {
+        stages_.push_back(stage);
+        publish(0.0);
+    }
+    void update(double fraction) override { publish(fraction); }
+    void end(bool) override {
+        stages_.pop_back();
+        publish(stages_.empty() ? 0.0 : 1.0);
+    }
+
+private:
+    void publish(double fraction) {
+        std::lock_guard<std::mutex> lock(w_.mutex_);
+        w_.status_.loadingStage = stages_.empty() ? "" : stages_.back();
+        w_.status_.loadingFraction = fraction;
+    }
+    RenderWorker& w_;
+    std::vector<std::string> stages_;
+};
+
 void RenderWorker::doLoad(LoadJob job) {
     std::string error, what = job.label;
+    LoadProgress progress(*this);
+    const ProgressScope progressScope(&progress);
     try {
         if (!ctx_) {
             ctx_ = openContext(deviceSpec_, sampling_);
@@ -175,6 +202,7 @@ void RenderWorker::doLoad(LoadJob job) {
     }
     std::lock_guard<std::mutex> lock(mutex_);
     status_.loading = false;
+    status_.loadingStage.clear();
     status_.ready = renderer_ != nullptr;
     status_.what = what;
     status_.error = error;

@@ -41,6 +41,8 @@ struct WorkerStatus {
     bool ready = false;          ///< a volume is loaded and frames can be rendered
     std::string what;            ///< what is being loaded, or the loaded volume's description
     double loadingSeconds = 0;   ///< since the load started
+    std::string loadingStage;    ///< the load's current stage ("reading x.nrrd", ...); "" if none
+    double loadingFraction = 0;  ///< how much of that stage is done, in [0, 1]
     std::string error;           ///< the last failure (load or render); empty if none
     std::uint64_t lastDone = 0;  ///< id of the newest finished (or failed) render request
     bool idle = true;            ///< nothing pending and nothing running
@@ -84,6 +86,7 @@ private:
     };
     void run();
     void doLoad(LoadJob job);
+    class LoadProgress;
     void doRender(const RenderJob& job);
 
     std::string deviceSpec_;

@@ -622,6 +622,20 @@ private:
             dl->AddRectFilled(ImVec2(at.x - 4, at.y - 2), ImVec2(at.x + sz.x + 4, at.y + sz.y + 2),
                               IM_COL32(0, 0, 0, 160));
             dl->AddText(at, IM_COL32(255, 255, 255, 255), note.c_str());
+            if (status_.loading && !status_.loadingStage.empty()) {
+                // The loader's stage and how much of it is done (common/progress.h).
+                const float w = std::max(sz.x, 240.0f), y = at.y + sz.y + 8;
+                const std::string stage = status_.loadingStage + " " +
+                                          std::to_string(int(status_.loadingFraction * 100)) + "%";
+                dl->AddRectFilled(ImVec2(at.x - 4, y - 2), ImVec2(at.x + w + 4, y + 34),
+                                  IM_COL32(0, 0, 0, 160));
+                dl->AddText(ImVec2(at.x, y), IM_COL32(255, 255, 255, 255), stage.c_str());
+                dl->AddRect(ImVec2(at.x, y + 18), ImVec2(at.x + w, y + 30),
+                            IM_COL32(200, 200, 200, 255));
+                dl->AddRectFilled(ImVec2(at.x, y + 18),
+                                  ImVec2(at.x + w * float(status_.loadingFraction), y + 30),
+                                  IM_COL32(120, 180, 255, 255));
+            }
         }
     }
 

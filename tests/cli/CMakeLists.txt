@@ -10,3 +10,8 @@ add_dependencies(cli_bad_input keylight)
 keylight_add_test(NAME cli_presets LABELS cli SOURCES presets_test.cpp LIBS keylight_common)
 target_compile_definitions(cli_presets PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(cli_presets keylight)
+
+# Progress lines of `keylight render` (common/progress.h), and --quiet.
+keylight_add_test(NAME cli_progress LABELS cli SOURCES progress_test.cpp LIBS keylight_common)
+target_compile_definitions(cli_progress PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
+add_dependencies(cli_progress keylight)

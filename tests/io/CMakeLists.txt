@@ -4,6 +4,8 @@ keylight_add_test(NAME io_volume LABELS unit
   SOURCES volume_io_test.cpp volume_test.cpp LIBS keylight_common ZLIB::ZLIB)
 keylight_add_test(NAME io_transfer_function LABELS unit
   SOURCES transfer_function_test.cpp LIBS keylight_common)
+keylight_add_test(NAME io_progress LABELS unit
+  SOURCES progress_test.cpp LIBS keylight_common)
 keylight_add_test(NAME io_datasets LABELS unit
   SOURCES datasets_test.cpp LIBS keylight_common)
 
