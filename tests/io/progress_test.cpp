@@ -147,6 +147,21 @@ TEST_CASE("the console: a bar on a terminal, a line per stage otherwise, nothing
     CHECK(count(bar, "\n") == 2); // the finished stages, as in Lines
 
     CHECK(consoleOutput(ProgressStyle::Quiet).empty());
+
+    // A stage an exception ends gets no "done" line: the error message speaks for it.
+    std::FILE* out = std::tmpfile();
+    REQUIRE(out);
+    {
+        ConsoleProgress p(ProgressStyle::Lines, out);
+        const ProgressScope scope(&p);
+        try {
+            const ProgressStage s("doomed");
+            throw InputError("bad");
+        } catch (const InputError&) {
+        }
+    }
+    CHECK(std::ftell(out) == 0);
+    std::fclose(out);
     std::FILE* f = std::tmpfile();
     CHECK(progressStyleFor(f, false) == ProgressStyle::Lines); // a file is no terminal
     CHECK(progressStyleFor(f, true) == ProgressStyle::Quiet);
