@@ -166,6 +166,7 @@ public:
         scripted_ = !o_.script.empty() || !o_.screenshot.empty();
         tfFile_ = fs::exists(state_.transferFunction) ? state_.transferFunction : "";
         colorMaps_ = builtinTransferFunctionNames();
+        builtinCount_ = colorMaps_.size();
         for (const auto& tf : paraViewPresets())
             colorMaps_.push_back(tf.name);
         startLoad(state_.volume, loadTf(state_.transferFunction, state_.volume));
@@ -810,7 +811,7 @@ private:
 
         if (ImGui::BeginCombo("colour map", editor_.colorMapName().c_str())) {
             for (std::size_t i = 0; i < colorMaps_.size(); ++i) {
-                if (i == builtinTransferFunctionNames().size())
+                if (i == builtinCount_)
                     ImGui::Separator(); // ParaView's maps after the built-ins
                 if (ImGui::Selectable(colorMaps_[i].c_str(),
                                       colorMaps_[i] == editor_.colorMapName()))
@@ -968,7 +969,8 @@ private:
     bool tfEdited_ = false;
     std::size_t tfDragIndex_ = 0;
     glm::dvec2 tfDragStart_{0.0};
-    std::vector<std::string> colorMaps_;
+    std::vector<std::string> colorMaps_; ///< the built-ins, then ParaView's maps
+    std::size_t builtinCount_ = 0;
     std::string tfExportPath_ = "keylight-tf.json";
     double windowEdit_[2] = {0.0, 1.0};
 
