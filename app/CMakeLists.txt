@@ -17,6 +17,7 @@ add_executable(keylight
   cmd_bench.cpp
   cmd_view.cpp
   cmd_selftest.cpp
+  cmd_presets.cpp
   commands.h)
 target_link_libraries(keylight PRIVATE keylight_cli keylight_host keylight_reference keylight_compare
   keylight_bench keylight_flags CLI11::CLI11 nlohmann_json::nlohmann_json)

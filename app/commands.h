@@ -10,5 +10,6 @@ void addDiffCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
 void addSelftestCommand(CLI::App& app);
+void addPresetsCommand(CLI::App& app);
 
 } // namespace keylight::cli

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     keylight::cli::addBenchCommand(app);
     keylight::cli::addViewCommand(app);
     keylight::cli::addSelftestCommand(app);
+    keylight::cli::addPresetsCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
             what = (argc > 1 && argv[1][0] != '-'
                         ? "unknown subcommand '" + std::string(argv[1]) + "'; "
                         : std::string()) +
-                   "expected a subcommand: render, devices, diff, bench, view or selftest";
+                   "expected a subcommand: render, devices, diff, bench, view, selftest or presets";
         std::fprintf(stderr,
                      "keylight: error: %s\nrun 'keylight --help' or 'keylight SUBCOMMAND --help' "
                      "for usage\n",

@@ -1,6 +1,7 @@
 #include "common/volume.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -142,6 +143,7 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
                    describe(raw) + ": " + std::to_string(raw.bytes.size()) + " bytes for " +
                        std::to_string(n) + " voxels of " + voxelTypeName(raw.type));
 
+    const ProgressStage stage("normalizing");
     // M2: a NaN would poison every ray that touches it; name the voxel so the user can find it.
     if (raw.type == VoxelType::Float32 || raw.type == VoxelType::Float64) {
         for (std::size_t i = 0; i < n; ++i) {
@@ -196,9 +198,14 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     withType(raw.type, [&](auto* t) {
         using T = std::remove_pointer_t<decltype(t)>;
         const std::uint8_t* p = raw.bytes.data();
-        for (std::size_t i = 0; i < n; ++i) {
-            const double v = double(load<T>(p + i * sizeof(T))) * scale;
-            vol.f[i] = float(std::clamp((v - lo2) / range, 0.0, 1.0));
+        // In pieces of 2^24 voxels, so that a long pass reports its progress (common/progress.h).
+        for (std::size_t start = 0, piece = std::size_t(1) << 24; start < n; start += piece) {
+            const std::size_t end = std::min(n, start + piece);
+            for (std::size_t i = start; i < end; ++i) {
+                const double v = double(load<T>(p + i * sizeof(T))) * scale;
+                vol.f[i] = float(std::clamp((v - lo2) / range, 0.0, 1.0));
+            }
+            stage.update(double(end) / double(n));
         }
     });
     return vol;

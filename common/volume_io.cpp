@@ -1,6 +1,7 @@
 #include "common/volume_io.h"
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "common/text.h"
 
 #include <algorithm>
@@ -124,6 +125,7 @@ std::vector<std::uint8_t> readBytes(const fs::path& file, std::uint64_t offset, 
     std::ifstream in(file, std::ios::binary);
     if (!in)
         fail(header, "cannot open " + file.string());
+    const ProgressStage stage("reading " + file.filename().string());
     std::vector<std::uint8_t> bytes;
     try {
         bytes.resize(std::size_t(count));
@@ -131,8 +133,15 @@ std::vector<std::uint8_t> readBytes(const fs::path& file, std::uint64_t offset, 
         fail(header, "cannot allocate " + std::to_string(count) + " bytes for the data");
     }
     in.seekg(std::streamoff(offset));
-    in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(count));
-    if (!in || std::uint64_t(in.gcount()) != count)
+    // In 64 MiB pieces, so that a long read reports its progress (common/progress.h).
+    std::uint64_t done = 0;
+    for (constexpr std::uint64_t kPiece = 1u << 26; in && done < count;) {
+        const std::uint64_t n = std::min(kPiece, count - done);
+        in.read(reinterpret_cast<char*>(bytes.data() + done), std::streamsize(n));
+        done += std::uint64_t(in.gcount());
+        stage.update(double(done) / double(count));
+    }
+    if (!in || done != count)
         fail(header, "read error in " + file.string() + " (wanted " + std::to_string(count) +
                          " bytes at offset " + std::to_string(offset) + ")");
     return bytes;
@@ -339,6 +348,7 @@ struct Bz2Guard {
 std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, ByteWindow& window,
                            const fs::path& header, const fs::path& data) {
     const std::string kind = codecName(codec);
+    const ProgressStage stage("decompressing " + data.filename().string());
     std::vector<std::uint8_t> scratch(1 << 18);
     constexpr std::uint64_t kChunk = 1u << 30; // avail_in is 32-bit
     std::uint64_t fed = 0;
@@ -366,6 +376,7 @@ std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, Byt
             const int rc = BZ2_bzDecompress(&bs);
             const std::size_t got = scratch.size() - bs.avail_out;
             window.put(scratch.data(), got);
+            stage.update(double(fed - bs.avail_in) / double(std::max<std::size_t>(in.size(), 1)));
             if (rc == BZ_STREAM_END)
                 return (std::uint64_t(bs.total_in_hi32) << 32) | bs.total_in_lo32;
             if (rc == BZ_DATA_ERROR_MAGIC)
@@ -391,6 +402,7 @@ std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, Byt
         zs.avail_out = uInt(scratch.size());
         const int rc = inflate(&zs, Z_NO_FLUSH);
         window.put(scratch.data(), scratch.size() - zs.avail_out);
+        stage.update(double(fed - zs.avail_in) / double(std::max<std::size_t>(in.size(), 1)));
         if (rc == Z_STREAM_END)
             return std::uint64_t(zs.total_in);
         if (rc == Z_NEED_DICT || rc == Z_DATA_ERROR || rc == Z_MEM_ERROR || rc == Z_STREAM_ERROR)
