@@ -93,7 +93,13 @@ def main(folder):
                            "light_build_ms": v.get("light_build_ms"),
                            "shape_prepass_ms": v.get("shape_prepass_ms")})
     latency = [r for r in bench["latency"] or [] if isinstance(r, dict)]
-    ceiling = [r for r in bench["ceiling"] or [] if isinstance(r, dict)]
+    # ceiling.json: {"ceiling": [per volume], "sweeps": [light sweep by direction and scale]}
+    ceiling_part = bench["ceiling"] or {}
+    if isinstance(ceiling_part, list):  # the layout before the sweep breakdown
+        ceiling_part = {"ceiling": ceiling_part, "sweeps": []}
+    ceiling = [r for r in ceiling_part.get("ceiling", []) if isinstance(r, dict)]
+    sweeps = [row for v in ceiling_part.get("sweeps", []) if isinstance(v, dict)
+              for row in v.get("rows", []) if isinstance(row, dict)]
 
     ok = (bool(steps) and all(s["status"] == 0 for s in steps) and main_test is not None
           and all(t.get("ok") for t in selftests.values()))
@@ -109,7 +115,7 @@ def main(folder):
                               for k, t in selftests.items() for c in t.get("cases", [])
                               if not c.get("passed")],
         "bench_level": bench_meta.get("level"), "bench_machine": bench_meta.get("machine"),
-        "table1": table1, "latency": latency, "ceiling": ceiling,
+        "table1": table1, "latency": latency, "ceiling": ceiling, "light_sweeps": sweeps,
     }
     with open(os.path.join(folder, "report.json"), "w") as f:
         json.dump(report, f, indent=2)
@@ -176,6 +182,14 @@ def main(folder):
                   f"{num(r.get('raycast_gi_msamples_per_s'), '.4g')} ({num(r.get('fraction_raycast_gi'), '.0%')}) | "
                   f"{num(r.get('raycast_gi_l_o_msamples_per_s'), '.4g')} ({num(r.get('fraction_raycast_gi_l_o'), '.0%')}) | "
                   f"{num(r.get('light_mcells_per_s'), '.4g')} | {num(r.get('shape_mvoxels_per_s'), '.4g')} |")
+    md += ["", "## Light sweep by direction (swept cells per second against the ceiling)", "",
+           "| volume | scale | light | axes | ms | ms per sweep | Mcells/s | of ceiling | sweep / GI+L+O ray cast |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in report["light_sweeps"]:
+        md.append(f"| {r.get('volume')} | {r.get('scale')} | {r.get('direction')} | {r.get('sweep_axes')} | "
+                  f"{num(r.get('light_ms'))} | {num(r.get('ms_per_sweep'))} | "
+                  f"{num(r.get('swept_mcells_per_s'), '.4g')} | {num(r.get('fraction_of_ceiling'), '.0%')} | "
+                  f"{num(r.get('sweep_over_table1_raycast'), '.2f')} |")
     md.append("")
     with open(os.path.join(folder, "report.md"), "w") as f:
         f.write("\n".join(md))

@@ -131,7 +131,10 @@ def test_against_the_reference_renderer():
 def kernel_counts(renderer):
     kernels = renderer.stats()["kernels"]
     names = ("shape_filter", "light_entry", "light_transmit", "raycast")
-    return {n: kernels.get(n, {"enqueues": 0})["enqueues"] for n in names}
+    counts = {n: kernels.get(n, {"enqueues": 0})["enqueues"] for n in names}
+    # A slice is light_transmit + light_gather, or one light_step where the lanes fuse them.
+    counts["light_transmit"] += kernels.get("light_step", {"enqueues": 0})["enqueues"]
+    return counts
 
 
 def test_only_what_changed_is_recomputed():
@@ -322,9 +325,10 @@ def test_every_render_flag_is_a_keyword():
                    "threads"}
     # What an in-memory call has no use for: files and batches (a loop in Python), the volume's
     # on-disk layout (the array has it; read_volume takes dims, type, big_endian), --profile
-    # (Renderer.stats()), --scene-size (keylight.scene(n)), --view (not offered), --help.
+    # (Renderer.stats()), --scene-size (keylight.scene(n)), --view (not offered), --help, --quiet
+    # (progress lines on stderr).
     not_applicable = {"output", "float", "force", "dims", "type", "big-endian", "scene-size",
-                      "turntable", "lights", "view", "profile", "help"}
+                      "turntable", "lights", "view", "profile", "help", "quiet"}
     keywords = {k.replace("_", "-") for k in keylight.RENDER_KEYWORDS}
     assert flags - constructor - not_applicable == keywords
 

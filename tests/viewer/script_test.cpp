@@ -106,7 +106,8 @@ TEST_CASE("a scripted camera drag gives the frame `keylight render` makes of the
     CHECK(m.maxAbs <= 1e-5);
 }
 
-TEST_CASE("a scripted light drag of N steps builds exactly N light volumes", "[light]") {
+TEST_CASE("a scripted light drag of N steps builds N coarse light volumes and one full one",
+          "[light]") {
     requireViewerEnvironment();
     const fs::path dir = test::scratchDir("viewer_script_light");
     const int n = 5;
@@ -114,24 +115,27 @@ TEST_CASE("a scripted light drag of N steps builds exactly N light volumes", "[l
         {{"type", "light-drag"}, {"from", {90, 80}}, {"to", {150, 40}}, {"steps", n}},
     };
     const json stats = runScript(dir, events);
-    CHECK(enqueues(stats, "light_volume") == std::uint64_t(n));
+    // While dragging each move sweeps at half the light scale (viewer/view_controls.cpp
+    // previewParams); the release sweeps once more at the full scale.
+    CHECK(enqueues(stats, "light_volume") == std::uint64_t(n + 1));
     // Each build sweeps one to three axes (axis blending), each sweep one light_entry.
-    CHECK(enqueues(stats, "light_entry") >= std::uint64_t(n));
-    CHECK(enqueues(stats, "light_entry") <= std::uint64_t(3 * n));
+    CHECK(enqueues(stats, "light_entry") >= std::uint64_t(n + 1));
+    CHECK(enqueues(stats, "light_entry") <= std::uint64_t(3 * (n + 1)));
     CHECK(enqueues(stats, "shape_filter") == 0);
     // n previews while dragging, one refine at full quality after the release.
     CHECK(stats["script_frames"]["preview"] == n);
     CHECK(stats["script_frames"]["full"] == 1);
     CHECK(enqueues(stats, "raycast") == std::uint64_t(n + 1));
 
-    // The gizmo and a softness change sweep too; c and a camera drag do not.
+    // The gizmo (3 coarse moves and the full light at its release) and a softness change sweep
+    // too; c and a camera drag (whose previews keep the full light) do not.
     const json more = runScript(dir, json::parse(R"([
         {"type":"gizmo-drag","from":[0,0],"to":[0.4,0.3],"steps":3},
         {"type":"set","param":"c","value":0.1},
         {"type":"set","param":"softness","value":0.5},
         {"type":"drag","from":[10,10],"to":[30,10],"steps":2}])"),
                                 " --force");
-    CHECK(enqueues(more, "light_volume") == 3 + 1);
+    CHECK(enqueues(more, "light_volume") == 3 + 1 + 1);
 }
 
 TEST_CASE("transfer-function edits rebuild the light only, and the export renders the same frame",
