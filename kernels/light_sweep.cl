@@ -96,15 +96,11 @@ KL_INLINE kl_quads kl_interleave(lanef r, lanef g, lanef b) {
 
 // This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Along y or z (u = x)
 // the cells are consecutive float4 of the volume, written as whole vectors.
-KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p, int a0, int b,
-                                    int k, lanef r, lanef g, lanef bl, int count) {
-    if (p->axisU.x != 1) {
-        for (int j = 0; j < KL_LANES && j < count; ++j)
-            kl_store_light(light, p, a0 + j, b, k,
-                           (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j)));
-        return;
-    }
-    __global float4* dst = light + kl_light_index(p, a0, b, k);
+// This sweep's share of L at KL_LANES consecutive cells of the volume from dst on (lanes in
+// memory order): (r, g, b) times the weight, added to what is there (p.mix.z) or written with w
+// = 1, as kl_store_light does per cell. The first count lanes only.
+KL_INLINE void kl_store_run(__global float4* dst, const LightParams* p, lanef r, lanef g,
+                            lanef bl, int count) {
     const float w = p->mix.y;
     const bool add = p->mix.z != 0.0f;
 #if KL_LANES == 16 || KL_LANES == 8
@@ -132,6 +128,19 @@ KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p
         const float3 share = w * (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j));
         dst[j] = (float4)(add ? dst[j].xyz + share : share, 1.0f);
     }
+}
+
+// This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Along y or z (u = x)
+// the cells are consecutive float4 of the volume, written as whole vectors.
+KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p, int a0, int b,
+                                    int k, lanef r, lanef g, lanef bl, int count) {
+    if (p->axisU.x != 1) {
+        for (int j = 0; j < KL_LANES && j < count; ++j)
+            kl_store_light(light, p, a0 + j, b, k,
+                           (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j)));
+        return;
+    }
+    kl_store_run(light + kl_light_index(p, a0, b, k), p, r, g, bl, count);
 }
 
 // Entry slice (M12): I in every cell, d = 1.
@@ -451,6 +460,34 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
         return;
     const size_t cell = (size_t)b * (size_t)mu + (size_t)a0;
     const size_t ps = kl_plane_stride(&p);
+#if KL_LANES == 16
+    // A full ring (16 slots, one per lane): each cell's 16 slices are one run of x, read across
+    // the slots and written as whole vectors (in x order: reversed when the sweep goes down).
+    if (p.ring.y == KL_LANES) {
+        const lanei slots = KL_IOTA * (int)(4 * ps);
+        const bool down = p.ring.w < 0;
+        const uint16 reverse = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+        const int x0 = down ? p.slice.z - (KL_LANES - 1) : p.slice.z;
+        for (int j = 0; j < KL_LANES && a0 + j < mu; ++j) {
+            __global const float* at = ring + cell + j;
+            lanef r = kl_gather(at, slots), g = kl_gather(at + ps, slots),
+                  bl = kl_gather(at + 2 * ps, slots);
+#ifdef KL_RDRS10
+            const lanef d = kl_gather(at + 3 * ps, slots);
+            r = (1.0f - p.mix.x) * d * p.intensity.x + p.mix.x * r;
+            g = (1.0f - p.mix.x) * d * p.intensity.y + p.mix.x * g;
+            bl = (1.0f - p.mix.x) * d * p.intensity.z + p.mix.x * bl;
+#endif
+            if (down) {
+                r = shuffle(r, reverse);
+                g = shuffle(g, reverse);
+                bl = shuffle(bl, reverse);
+            }
+            kl_store_run(light + kl_light_index(&p, a0 + j, b, x0), &p, r, g, bl, KL_LANES);
+        }
+        return;
+    }
+#endif
     for (int j = 0; j < KL_LANES && a0 + j < mu; ++j)
         for (int i = 0; i < p.ring.y; ++i) {
             __global const float* slot = ring + kl_plane(&p, i, 0) + cell + j;
