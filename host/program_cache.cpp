@@ -4,12 +4,28 @@
 #include "host/cl_error.h"
 #include "host/kernel_sources.h"
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 
 namespace keylight {
 
-static const std::string& embeddedSource(const std::string& file) {
+// $KEYLIGHT_KERNEL_DIR, when set, names a folder the kernels/ sources are read from at run time
+// instead of the embedded copies (scripts/mutate loads mutated kernels this way, without a C++
+// rebuild). Every file is then read from that folder; a missing one is an error, not a fallback.
+static std::string kernelSource(const std::string& file) {
+    if (const char* dir = std::getenv("KEYLIGHT_KERNEL_DIR"); dir != nullptr && *dir != '\0') {
+        const std::filesystem::path path = std::filesystem::path(dir) / file;
+        std::ifstream in(path, std::ios::binary);
+        if (!in)
+            throw Error("KEYLIGHT_KERNEL_DIR: cannot read kernel source '" + path.string() +
+                        "' (the folder must hold every kernels/*.cl and *.clh file)");
+        std::ostringstream text;
+        text << in.rdbuf();
+        return text.str();
+    }
     const auto& sources = embeddedKernelSources();
     auto it = sources.find(file);
     if (it == sources.end())
@@ -20,7 +36,7 @@ static const std::string& embeddedSource(const std::string& file) {
 static void expandInto(const std::string& file, std::set<std::string>& seen, std::string& out) {
     if (!seen.insert(file).second)
         return;
-    std::istringstream in(embeddedSource(file));
+    std::istringstream in(kernelSource(file));
     std::string line;
     int lineNo = 0;
     while (std::getline(in, line)) {

@@ -1,6 +1,7 @@
 #pragma once
 // Programs built from the embedded kernels/ sources, cached by (file, options) so a variant is
-// built once per process (STYLE.md; Inviwo kernelmanager).
+// built once per process (STYLE.md; Inviwo kernelmanager). $KEYLIGHT_KERNEL_DIR, when set, names a
+// folder the sources are read from at run time instead (scripts/mutate).
 #include <CL/opencl.hpp>
 #include <map>
 #include <string>
