@@ -2,6 +2,7 @@
 // reference renderer made through scripts/approve_images with the arguments in each sidecar.
 #include "common/image.h"
 #include "compare/golden.h"
+#include "tests/support/cl_fixture.h"
 #include "tests/support/test_support.h"
 
 #include <catch2/catch.hpp>
@@ -36,13 +37,16 @@ TEST_CASE("keylight render matches every golden image", "[golden]") {
         std::string command = shellQuote(KEYLIGHT_BINARY) + " render --backend opencl";
         for (const auto& arg : sidecar.at("args"))
             command += " " + shellQuote(arg.get<std::string>());
+        // The kernel variant of this ctest entry (lanes, skipping; sampling via the environment).
+        for (const auto& flag : test::testVariantFlags())
+            command += " " + flag;
         const auto actualPath = scratch / (name + ".pfm");
         command += " --float " + shellQuote(actualPath.string()) + " --force 2>&1";
         INFO(name << ": " << command);
         REQUIRE(std::system(command.c_str()) == 0);
         const GoldenCheck check = checkGolden(name, readImage(actualPath), goldenDir, failureDir);
-        std::printf("golden %-22s psnr %7.2f dB  max abs %.3g\n", name.c_str(), check.metrics.psnr,
-                    check.metrics.maxAbs);
+        std::printf("golden %-22s [%s] psnr %7.2f dB  max abs %.3g\n", name.c_str(),
+                    test::testVariant().name().c_str(), check.metrics.psnr, check.metrics.maxAbs);
         INFO(check.message);
         CHECK(check.passed);
         ++checked;

@@ -23,15 +23,16 @@ constexpr double kMaxAbs = 5e-4;
 
 void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p) {
     Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
     for (Mode mode : allModes()) {
         p.mode = mode;
         const Image gpu = renderer.render(p);
         const Image ref = reference::render(v, renderer.transferTable(), p);
         const DiffMetrics m = compareImages(gpu, ref);
-        std::printf("%-24s %-7s %s psnr %7.2f dB  max abs %.3g  mean abs %.3g\n", v.name.c_str(),
-                    modeName(mode), p.camera.orthographic ? "ortho" : "persp", m.psnr, m.maxAbs,
-                    m.meanAbs);
+        std::printf("%-24s %-7s %s [%s] psnr %7.2f dB  max abs %.3g  mean abs %.3g\n",
+                    v.name.c_str(), modeName(mode), p.camera.orthographic ? "ortho" : "persp",
+                    test::testVariant().name().c_str(), m.psnr, m.maxAbs, m.meanAbs);
         INFO(v.name << " " << modeName(mode) << ": psnr " << m.psnr << " max abs " << m.maxAbs);
         CHECK(m.psnr >= kMinPsnr);
         CHECK(m.maxAbs <= kMaxAbs);

@@ -61,6 +61,7 @@ double storageBound(Renderer& renderer, const RenderParams& p) {
 void checkStorage(const Volume& v, const TransferFunction& tf, RenderParams p,
                   const std::vector<std::pair<Storage, Storage>>& storages) {
     Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
     for (Mode mode : {Mode::GI, Mode::GI_O, Mode::GI_L_O, Mode::RDRS10}) {
         p.mode = mode;

@@ -17,6 +17,7 @@ TEST_CASE("g volume matches the reference on random and real volumes", "[shape-a
         volumes.push_back(test::loadDataset("bucky"));
     for (const auto& v : volumes) {
         Renderer renderer(test::testContext(), v, test::constantTf({1, 1, 1}, 0.5));
+        test::applyTestVariant(renderer);
         const auto g = renderer.shapeVolume();
         const auto ref = reference::shapeVolume(v);
         INFO(v.name);
@@ -28,6 +29,7 @@ namespace {
 
 void checkLight(const Volume& v, const TransferFunction& tf, const RenderParams& p, double bound) {
     Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
     const auto L = renderer.lightVolume(p);
     const auto ref = reference::lightVolume(v, renderer.transferTable(), p.keyLight, p.light,
                                             cuesOf(p.mode).rdrs10 ? Propagation::RDRS10

@@ -36,14 +36,21 @@ add_executable(kernel_tests
   kernel_build_test.cpp
   shape_filter_test.cpp
   light_volume_test.cpp
+  light_blur_test.cpp
   raycast_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_flags)
+# The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
+# out (run there, they skip with exit 77).
 foreach(sampling buffer image)
+  set(spec "")
+  if(sampling STREQUAL "image")
+    set(spec "~[lanes]")
+  endif()
   foreach(group build shape light raycast recompute skip storage storage-half-g)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
-      ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=${sampling}")
+      ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()
 endforeach()

@@ -2,6 +2,7 @@
 #include "host/light_volume.h"
 #include "host/renderer.h"
 #include "tests/support/cl_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/volumes.h"
 
 #include <catch2/catch.hpp>
@@ -248,8 +249,8 @@ TEST_CASE("the lane-packed sweep equals the one-cell sweep", "[light][lanes]") {
     const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
     Renderer lanes(test::testContext(), v, tf), cells(test::testContext(), v, tf);
     if (lanes.context().usesImages()) {
-        WARN("image sampling: the lane sweep is for buffer devices only");
-        return;
+        test::skipTest("image sampling: the lane sweep is for buffer devices only (the "
+                       "image-sampling ctest entries leave out [lanes])");
     }
     cells.setLaneSweep(false);
     int compared = 0;

@@ -1,6 +1,7 @@
 // raycast.cl on an empty volume and on a homogeneous slab against the closed form (M21).
 #include "host/renderer.h"
 #include "tests/support/cl_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/volumes.h"
 
 #include <algorithm>
@@ -136,8 +137,8 @@ TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lan
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6);
     Renderer renderer(test::testContext(), v, tf);
     if (renderer.context().usesImages()) {
-        WARN("image sampling: the lane ray cast is for buffer devices only");
-        return;
+        test::skipTest("image sampling: the lane ray cast is for buffer devices only (the "
+                       "image-sampling ctest entries leave out [lanes])");
     }
     double worst = 0.0;
     int frames = 0;
@@ -175,8 +176,8 @@ TEST_CASE("the lane-packed ray cast decodes the stored light and g volumes as ra
     Renderer renderer(test::testContext(), v,
                       test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6));
     if (renderer.context().usesImages()) {
-        WARN("image sampling: the lane ray cast is for buffer devices only");
-        return;
+        test::skipTest("image sampling: the lane ray cast is for buffer devices only (the "
+                       "image-sampling ctest entries leave out [lanes])");
     }
     for (Storage light : allStorages())
         for (Storage shape : allStorages()) {

@@ -84,7 +84,9 @@ TEST_CASE("light sweep over the sphere: M16 bounds and agreement", "[light-sweep
     const Volume medium = test::blobVolume({12, 10, 9}, {1, 1, 1}, 11);
     const Volume empty = test::volumeFrom({7, 6, 5}, {1, 1, 1}, [](int, int, int) { return 0.f; });
     Renderer rm(test::testContext(), medium, tf);
+    test::applyTestVariant(rm);
     Renderer re(test::testContext(), empty, tf);
+    test::applyTestVariant(re);
     for (const auto& dir : dirs)
         for (Mode mode : {Mode::GI, Mode::RDRS10})
             for (double scale : {1.0, 0.5}) {
@@ -113,6 +115,7 @@ TEST_CASE("light sweep over the sphere: M16 bounds and agreement", "[light-sweep
     // Anisotropic grid: the switch between x and y is where |w_x / c_x| = |w_y / c_y|.
     const Volume aniso = test::blobVolume({10, 8, 12}, {1.0, 2.0, 0.5}, 12);
     Renderer ra(test::testContext(), aniso, tf);
+    test::applyTestVariant(ra);
     for (double toward : {0.0, 4.0})
         for (double sx : {1.0, -1.0})
             for (double sz : {1.0, -1.0})
@@ -136,6 +139,7 @@ TEST_CASE("light sweep through opaque media: denormals and underflow", "[light-s
         test::volumeFrom({16, 16, 16}, {1, 1, 1}, [](int, int, int) { return 1.f; });
     for (double alpha : {0.9, 0.99, 0.999, 1.0}) {
         Renderer r(test::testContext(), full, test::constantTf({0.8, 0.5, 0.2}, alpha));
+        test::applyTestVariant(r);
         for (const glm::dvec3 dir :
              {glm::dvec3(1, 0, 0), glm::dvec3(1, 1, 1), glm::dvec3(-0.3, 0.9, 0.2)})
             for (double chroma : {0.0, 1.0}) {
@@ -167,6 +171,7 @@ TEST_CASE("light directions of huge and tiny magnitude", "[light-sweep]") {
     const TransferFunction tf = test::rampTf({1, 0.6, 0.3}, {0.3, 0.7, 1.0}, 0.0, 0.9);
     const Volume medium = test::blobVolume({9, 8, 7}, {1, 1, 1}, 13);
     Renderer r(test::testContext(), medium, tf);
+    test::applyTestVariant(r);
     for (const glm::dvec3 d : {glm::dvec3(1e200, 1e200, 0), glm::dvec3(1e300, -2e300, 5e299),
                                glm::dvec3(3e-200, 1e-200, -2e-200),
                                glm::dvec3(std::numeric_limits<double>::denorm_min(), 0, 0)}) {

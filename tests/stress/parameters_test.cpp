@@ -66,6 +66,7 @@ TEST_CASE("extreme transfer functions", "[tf]") {
     cases.push_back({&rampX, step});
     for (const auto& [vol, tf] : cases) {
         Renderer r(test::testContext(), *vol, tf);
+        test::applyTestVariant(r);
         for (double chroma : {0.0, 1.0}) {
             RenderParams p = test::smallParams();
             p.light.chroma = chroma;
@@ -75,6 +76,7 @@ TEST_CASE("extreme transfer functions", "[tf]") {
     }
     SECTION("all transparent: the image is the background, the light is I") {
         Renderer r(test::testContext(), v, test::constantTf({0.5, 0.5, 0.5}, 0.0));
+        test::applyTestVariant(r);
         RenderParams p = test::smallParams();
         p.background = {0.1, 0.2, 0.3};
         for (Mode mode : keylight::allModes()) {
@@ -95,6 +97,7 @@ TEST_CASE("extreme render parameters", "[params]") {
     const Volume v = test::blobVolume({10, 9, 8}, {1, 1.2, 0.8}, 42);
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.8);
     Renderer r(test::testContext(), v, tf);
+    test::applyTestVariant(r);
 
     for (double step : {1.0 / 64, 1.0 / 16, 0.25, 0.5, 1.0, 2.0, 4.0}) {
         RenderParams p = test::smallParams();
@@ -157,6 +160,7 @@ TEST_CASE("light volumes down to 2x2x2 and 1x1x1", "[params]") {
     const Volume v = test::blobVolume({8, 8, 8}, {1, 1, 1}, 43);
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.9);
     Renderer r(test::testContext(), v, tf);
+    test::applyTestVariant(r);
     for (double scale : {1.0, 0.5, 0.25, 1.0 / 8, 1.0 / 64}) {
         RenderParams p = test::smallParams();
         p.light.scale = scale;
@@ -179,6 +183,7 @@ TEST_CASE("images of 1x1 and 4096x64, extreme cameras", "[params]") {
     const Volume v = test::blobVolume({8, 7, 6}, {1, 1, 1}, 44);
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.8);
     Renderer r(test::testContext(), v, tf);
+    test::applyTestVariant(r);
     for (const glm::ivec2 size :
          {glm::ivec2(1, 1), glm::ivec2(1, 7), glm::ivec2(4096, 64), glm::ivec2(64, 4096)})
         for (bool ortho : {false, true}) {

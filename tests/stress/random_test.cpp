@@ -245,6 +245,7 @@ TEST_CASE("randomized configurations agree with the reference", "[random]") {
         INFO(where);
         try {
             Renderer r(test::testContext(), c.volume, c.tf);
+            test::applyTestVariant(r);
             test::checkLight(r, c.volume, c.params, worst, where);
             test::checkRender(r, c.volume, c.params, worst, where);
         } catch (const std::exception& e) {
@@ -263,6 +264,7 @@ TEST_CASE("diagnose one random configuration", "[.random-diagnose]") {
     std::printf("%s, %s tf, %s\n", test::describe(c.volume).c_str(), c.tf.name.c_str(),
                 test::describe(c.params).c_str());
     Renderer r(test::testContext(), c.volume, c.tf);
+    test::applyTestVariant(r);
     const Image cl = r.render(c.params);
     const Image ref = reference::render(c.volume, r.transferTable(), c.params, 1);
     int wx = 0, wy = 0;
@@ -360,6 +362,7 @@ TEST_CASE("diagnose the light volume of one random configuration", "[.random-dia
     for (const auto& o : c.tf.opacity)
         std::printf("  opacity point x %.9f alpha %g\n", o.x, o.alpha);
     Renderer r(test::testContext(), c.volume, c.tf);
+    test::applyTestVariant(r);
     const auto cl = r.lightVolume(c.params);
     const auto ref = reference::lightVolume(c.volume, r.transferTable(), c.params.keyLight,
                                             c.params.light, test::propagationOf(c.params.mode), 1);

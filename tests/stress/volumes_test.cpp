@@ -28,6 +28,7 @@ template <typename T> RawVolume rawFrom(glm::ivec3 dims, VoxelType type, std::ve
 void stressVolume(const Volume& v, const TransferFunction& tf, test::Worst& worst,
                   RenderParams p = test::smallParams()) {
     Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
     for (Mode mode : allModes()) {
         p.mode = mode;
         const std::string where = test::describe(v) + " " + tf.name + " " + modeName(mode);
@@ -115,6 +116,7 @@ TEST_CASE("an empty volume shows the background and passes I", "[volumes]") {
     const Volume v = test::volumeFrom({7, 6, 5}, {1, 2, 0.5}, [](int, int, int) { return 0.f; });
     const TransferFunction tf = test::rampTf({1, 0, 0}, {0, 0, 1}, 0.0, 1.0);
     Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
     for (Mode mode : allModes()) {
         RenderParams p = test::smallParams();
         p.mode = mode;

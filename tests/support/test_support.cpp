@@ -37,7 +37,8 @@ std::filesystem::path scratchDir(const std::string& testName) {
     // variant gets its own directory, or one would delete the other's files.
     std::string name = testName;
     for (const char* variable :
-         {"POCL_WORK_GROUP_METHOD", "KEYLIGHT_SAMPLING", "KEYLIGHT_TEST_DATASET"})
+         {"POCL_WORK_GROUP_METHOD", "KEYLIGHT_SAMPLING", "KEYLIGHT_TEST_DATASET",
+          "KEYLIGHT_TEST_LANES", "KEYLIGHT_TEST_SKIP"})
         if (const char* value = std::getenv(variable); value && *value)
             name += std::string("_") + value;
     auto dir = std::filesystem::path(KEYLIGHT_BINARY_DIR) / "test_scratch" / name;

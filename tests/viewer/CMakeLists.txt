@@ -26,4 +26,7 @@ endforeach()
 
 # The preview level of detail against the full frame (PSNR/SSIM printed; a loose floor checked).
 keylight_add_test(NAME viewer_lod LABELS "viewer;image" SOURCES lod_test.cpp
-  LIBS keylight_test_cl keylight_viewer keylight_compare)
+  LIBS keylight_test_cl keylight_viewer keylight_compare ARGS "[lod]")
+# The dataset half: its own entry, so that a missing dataset skips it (exit 77) and only it.
+keylight_add_test(NAME viewer_lod_bonsai TARGET viewer_lod LABELS "viewer;image;dataset"
+  ARGS "[lod-bonsai]")

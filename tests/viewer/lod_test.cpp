@@ -51,13 +51,14 @@ TEST_CASE("the preview stays close to the full frame", "[lod]") {
     const DiffMetrics s = measure("scene", scene, builtinTransferFunction("scene"), p);
     CHECK(s.psnr > 25.0);
     CHECK(s.ssim > 0.85);
+}
 
+TEST_CASE("the preview stays close to the full frame on bonsai", "[lod-bonsai]") {
     const auto bonsai = test::datasetPath("bonsai_zfp8");
-    if (!bonsai) {
-        std::printf("LOD bonsai: skipped, ../shared/datasets is absent\n");
-        return;
-    }
-    RenderParams b = p;
+    if (!bonsai)
+        test::skipTest("dataset bonsai_zfp8 not found under ../shared/datasets (set "
+                       "KEYLIGHT_DATASETS)");
+    RenderParams b; // 512x512, GI+L+O, the viewer's defaults
     b.camera.up = UpAxis::PosY;
     b.camera.azimuthDeg = 20;
     b.camera.elevationDeg = 15;
