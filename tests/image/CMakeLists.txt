@@ -25,12 +25,35 @@ foreach(method loopvec cbs)
       ARGS "[dataset-agreement]" ENV "POCL_WORK_GROUP_METHOD=${method};KEYLIGHT_TEST_DATASET=${dataset}")
   endforeach()
 endforeach()
-# The image sampling path on PoCL too (hardware-style filtering in software).
-keylight_add_test(NAME image_scene-agreement_images TARGET image_tests LABELS image
-  ARGS "[scene-agreement]" ENV "KEYLIGHT_SAMPLING=image")
-keylight_add_test(NAME image_light-agreement_images TARGET image_tests LABELS image
-  ARGS "[light-agreement]" ENV "KEYLIGHT_SAMPLING=image")
-foreach(group storage-agreement storage-agreement-half-g)
-  keylight_add_test(NAME image_${group}_images TARGET image_tests LABELS image
-    ARGS "[${group}]" ENV "KEYLIGHT_SAMPLING=image")
+# Every kernel variant the product runs on this machine meets the reference and the goldens, not
+# only the default one (lane kernels, buffers, skipping) above: the one-ray and one-cell kernels
+# that GPUs run (--no-lanes), skipping off (--no-skip), image sampling (hardware-style filtering in
+# software on PoCL, where the one-ray/one-cell kernels run too), and their combinations; storage
+# formats through the storage-agreement groups. Variant entries run under loopvec only, and not
+# under the sanitizers (.ci/run): their host code is the default entries'.
+set(variant_envs
+  "images|KEYLIGHT_SAMPLING=image"
+  "nolanes|KEYLIGHT_TEST_LANES=off"
+  "noskip|KEYLIGHT_TEST_SKIP=off"
+  "nolanes-noskip|KEYLIGHT_TEST_LANES=off,KEYLIGHT_TEST_SKIP=off"
+  "images-noskip|KEYLIGHT_SAMPLING=image,KEYLIGHT_TEST_SKIP=off")
+foreach(entry IN LISTS variant_envs)
+  string(REPLACE "|" ";" parts "${entry}")
+  list(GET parts 0 variant)
+  list(GET parts 1 env)
+  string(REPLACE "," ";" env "${env}")
+  set(groups scene-agreement light-agreement golden)
+  if(NOT variant MATCHES "noskip")
+    # Skipping does not touch the storage decoding: the storage formats run with skipping on.
+    list(APPEND groups storage-agreement storage-agreement-half-g)
+  endif()
+  foreach(group IN LISTS groups)
+    keylight_add_test(NAME image_${group}_${variant} TARGET image_tests LABELS "image;variant"
+      ARGS "[${group}]" ENV "${env}")
+  endforeach()
+  foreach(dataset bucky nucleon headsq_quarter walnut_ct bonsai_zfp8)
+    keylight_add_test(NAME image_dataset_${dataset}_${variant} TARGET image_tests
+      LABELS "image;dataset;variant" ARGS "[dataset-agreement]"
+      ENV "${env};KEYLIGHT_TEST_DATASET=${dataset}")
+  endforeach()
 endforeach()

@@ -19,3 +19,12 @@ keylight_add_test(NAME stress_random_images TARGET stress_tests LABELS stress
   ARGS "[random]" ENV "KEYLIGHT_SAMPLING=image;KEYLIGHT_STRESS_SEED=30160601")
 keylight_add_test(NAME stress_random_cbs TARGET stress_tests LABELS stress
   ARGS "[random]" ENV "POCL_WORK_GROUP_METHOD=cbs;KEYLIGHT_STRESS_SEED=40160601")
+# The one-ray and one-cell kernels (what GPUs run) and skipping off, on other random seeds.
+keylight_add_test(NAME stress_random_nolanes TARGET stress_tests LABELS "stress;variant"
+  ARGS "[random]" ENV "KEYLIGHT_TEST_LANES=off;KEYLIGHT_STRESS_SEED=50160601")
+keylight_add_test(NAME stress_random_noskip TARGET stress_tests LABELS "stress;variant"
+  ARGS "[random]" ENV "KEYLIGHT_TEST_SKIP=off;KEYLIGHT_STRESS_SEED=60160601")
+foreach(group light-sweep volumes tf params)
+  keylight_add_test(NAME stress_${group}_nolanes TARGET stress_tests LABELS "stress;variant"
+    ARGS "[${group}]" ENV "KEYLIGHT_TEST_LANES=off")
+endforeach()
