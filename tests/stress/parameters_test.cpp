@@ -140,6 +140,10 @@ TEST_CASE("extreme render parameters", "[params]") {
         allModes(r, v, p, worst, "fill ka kd ks shininess 0");
         p.fill = {0, 1, 1, 10000, glm::dvec3(0.0)}; // fill light at the volume centre
         allModes(r, v, p, worst, "fill at the centre, shininess 10000");
+        // Shininess 0 with a specular weight: max(N.h, 0)^0 = 1 everywhere, also where N.h <= 0
+        // (pow(0, 0) = 1), so the specular term is k_s whatever the normal.
+        p.fill = {0.1, 0.3, 0.8, 0, std::nullopt};
+        allModes(r, v, p, worst, "fill shininess 0 with k_s 0.8");
     }
     for (double et : {1e-3, 0.5, 1.0}) {
         RenderParams p = test::smallParams();
