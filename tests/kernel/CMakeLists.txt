@@ -41,7 +41,8 @@ add_executable(kernel_tests
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp)
-target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_flags)
+target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
+  keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
 # out (run there, they skip with exit 77).
 foreach(sampling buffer image)
