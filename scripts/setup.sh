@@ -14,6 +14,7 @@ packages=(
   libopencv-dev libglm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev catch2
   libglfw3-dev libimgui-dev libgl-dev             # keylight view (optional: built if present)
   xvfb xauth libgl1-mesa-dri                      # headless viewer tests
+  python3                                         # scripts/mutate (standard library only)
 )
 missing=()
 for p in "${packages[@]}"; do
