@@ -19,6 +19,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy          # the Python module (optional: built if present)
   python3-pytest python3-matplotlib               # its tests; docs/examples/turntable.py
   python3-vtk9                                    # io_tf_vtk_reference: VTK's own colour maps (52 MB)
+  python3                                         # scripts/mutate (standard library only)
 )
 missing=()
 for p in "${packages[@]}"; do
