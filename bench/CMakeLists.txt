@@ -10,12 +10,16 @@ add_library(keylight_bench STATIC
   error_sweep.cpp
   scaling.cpp
   ceiling.cpp
-  storage.cpp)
+  storage.cpp
+  peers.cpp)
 target_include_directories(keylight_bench PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(keylight_bench
   PUBLIC keylight_host keylight_common nlohmann_json::nlohmann_json
   PRIVATE keylight_reference keylight_compare keylight_flags opencv_core opencv_imgproc
           opencv_imgcodecs Threads::Threads)
+# The peers part runs this script (pvbatch or a Python with VTK); $KEYLIGHT_PEERS_SCRIPT overrides.
+set_source_files_properties(peers.cpp PROPERTIES COMPILE_DEFINITIONS
+  KEYLIGHT_PEERS_SCRIPT="${PROJECT_SOURCE_DIR}/scripts/bench_peers.py")
 
 # Smoke test: every part on tiny synthetic volumes, one repetition, in a few seconds. The
 # top-level CMakeLists adds this folder before enable_testing(), so enable it here for the test.

@@ -23,6 +23,8 @@ const char* partName(Part part) {
         return "storage";
     case Part::Popping:
         return "popping";
+    case Part::Peers:
+        return "peers";
     }
     return "?";
 }
@@ -37,7 +39,7 @@ std::optional<Part> parsePart(const std::string& name) {
 const std::vector<Part>& allParts() {
     static const std::vector<Part> parts = {Part::Table1,  Part::Latency, Part::Error,
                                             Part::Scaling, Part::Ceiling, Part::Storage,
-                                            Part::Popping};
+                                            Part::Popping, Part::Peers};
     return parts;
 }
 
@@ -113,6 +115,9 @@ void run(const Options& options) {
             break;
         case Part::Popping:
             all["popping"] = runPopping(bench);
+            break;
+        case Part::Peers:
+            all["peers"] = runPeers(bench);
             break;
         }
         std::fflush(stdout);

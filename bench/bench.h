@@ -15,9 +15,9 @@ namespace keylight::bench {
 enum class Level { Full, Quick, Smoke };
 
 /// The benchmark parts, in the order they run.
-enum class Part { Table1, Latency, Error, Scaling, Ceiling, Storage, Popping };
+enum class Part { Table1, Latency, Error, Scaling, Ceiling, Storage, Popping, Peers };
 
-/// "table1", "latency", "error", "scaling", "ceiling", "storage", "popping"
+/// "table1", "latency", "error", "scaling", "ceiling", "storage", "popping", "peers"
 const char* partName(Part part);
 std::optional<Part> parsePart(const std::string& name);
 const std::vector<Part>& allParts();

@@ -109,6 +109,7 @@ nlohmann::json runScaling(Bench& bench);
 nlohmann::json runCeiling(Bench& bench);
 nlohmann::json runStorage(Bench& bench);
 nlohmann::json runPopping(Bench& bench);
+nlohmann::json runPeers(Bench& bench); ///< VTK's ray casters on the same frames (peers.cpp)
 
 /// The four Table 1 volumes from the shared datasets (those present), or a synthetic stand-in
 /// under --smoke; the upsampled 512x512x373 backpack too when withUpsampled.
