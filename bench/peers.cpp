@@ -24,12 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* const kPeers[] = {"cpu", "gpu_shadows"};
-const char* peerLabel(const std::string& peer) {
-    return peer == "cpu" ? "VTK CPU ray cast (Phong, no shadows)"
-                         : "VTK GPU ray cast, volumetric shadows";
-}
-
 std::string quote(const std::string& s) {
     std::string out = "'";
     for (char c : s)
@@ -72,42 +66,60 @@ std::string lastLines(const std::string& text, std::size_t n) {
     return out;
 }
 
-/// How the peers run: the interpreter and the display, or why they cannot.
-struct Runner {
-    std::string interpreter; ///< absolute path
-    std::string kind;        ///< "pvbatch" or "python3" (or the forced interpreter's file name)
-    std::string display;     ///< command prefix: "xvfb-run -a " or "" (DISPLAY set)
+/// The last line of text that starts with '{' (the script's JSON; VTK may print before it).
+std::string lastJsonLine(const std::string& text) {
+    std::string found;
+    std::stringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] == '{')
+            found = line;
+    return found;
+}
+
+/// One interpreter that runs the peer script.
+struct Interpreter {
+    std::string path;     ///< absolute
+    std::string kind;     ///< "pvbatch" or "python3" (or the forced interpreter's file name)
+    std::string env;      ///< environment prefix of its commands ("PYTHONPATH=... " or "")
+    nlohmann::json probe; ///< the script's --probe answer
+    std::string vtk() const { return probe.value("vtk_version", "?"); }
+    bool shadows() const { return probe.value("volumetric_shadows", false); }
+};
+
+/// How the peers run: the interpreters and the display, or why they cannot.
+struct Runners {
+    std::vector<Interpreter> interpreters;
+    std::string display; ///< command prefix: "xvfb-run -a " or "" (DISPLAY set)
     std::string script;
-    nlohmann::json probe;              ///< the script's --probe answer
-    std::vector<std::string> rejected; ///< interpreters tried first, and why not
+    std::vector<std::string> rejected; ///< interpreters that did not pass --probe, and why
     std::string skipped;               ///< non-empty: why the peers are not run
 };
 
 /// The script's --probe under one interpreter: its JSON, or why not (in why).
-std::optional<nlohmann::json> probe(const std::string& interpreter, const std::string& script,
-                                    std::string* why) {
+std::optional<nlohmann::json> probe(const std::string& env, const std::string& interpreter,
+                                    const std::string& script, std::string* why) {
     int rc = 0;
     const std::string text =
-        capture(quote(interpreter) + " " + quote(script) + " --probe 2>/dev/null", &rc);
-    const auto brace = text.rfind('{');
-    if (rc != 0 || brace == std::string::npos) {
+        capture(env + quote(interpreter) + " " + quote(script) + " --probe 2>/dev/null", &rc);
+    const std::string json = lastJsonLine(text);
+    if (rc != 0 || json.empty()) {
         *why = format("%s: `bench_peers.py --probe` failed (exit %d)", interpreter.c_str(), rc);
         return std::nullopt;
     }
     try {
-        return nlohmann::json::parse(text.substr(brace));
+        return nlohmann::json::parse(json);
     } catch (const nlohmann::json::exception&) {
         *why = interpreter + ": `bench_peers.py --probe` printed no JSON";
         return std::nullopt;
     }
 }
 
-// pvbatch (ParaView's VTK, with volumetric shadows) first, else Debian's python3 if it has VTK.
-// pvbatch can be there without its Python modules (python3-paraview conflicts with python3-vtk9,
-// which setup.sh installs); it then loads Debian's VTK modules and crashes, so each candidate
-// must pass the script's --probe.
-Runner findRunner() {
-    Runner r;
+// pvbatch (ParaView's VTK, with volumetric shadows) and Debian's python3 if it has VTK: every
+// one that works, since their VTKs differ (the CPU ray caster of each is timed). pvbatch can be
+// there without its Python modules (python3-paraview conflicts with python3-vtk9, which setup.sh
+// installs); it then loads Debian's VTK modules and crashes, so each must pass --probe.
+Runners findRunners() {
+    Runners r;
     const char* scriptEnv = std::getenv("KEYLIGHT_PEERS_SCRIPT");
     r.script = scriptEnv && *scriptEnv ? scriptEnv : KEYLIGHT_PEERS_SCRIPT;
     if (!fs::exists(r.script)) {
@@ -115,6 +127,11 @@ Runner findRunner() {
         return r;
     }
     std::vector<std::pair<std::string, std::string>> candidates; // path, kind
+    // ParaView's Python modules unpacked beside Debian's VTK (docs/benchmarks.md "peers"): on
+    // PYTHONPATH for pvbatch only, so python3 keeps Debian's VTK.
+    const char* pvPath = std::getenv("KEYLIGHT_PEERS_PARAVIEW_PYTHONPATH");
+    const std::string pvEnv =
+        pvPath && *pvPath ? "env PYTHONPATH=" + quote(pvPath) + "${PYTHONPATH:+:$PYTHONPATH} " : "";
     const char* forced = std::getenv("KEYLIGHT_PEERS_INTERPRETER");
     if (forced && std::string(forced) == "none") {
         r.skipped = "KEYLIGHT_PEERS_INTERPRETER=none";
@@ -132,15 +149,23 @@ Runner findRunner() {
     }
     for (const auto& [path, kind] : candidates) {
         std::string why;
-        if (auto answer = probe(path, r.script, &why)) {
-            r.interpreter = path;
-            r.kind = kind;
-            r.probe = *answer;
-            break;
+        const std::string env = kind == "pvbatch" ? pvEnv : "";
+        auto answer = probe(env, path, r.script, &why);
+        if (!answer) {
+            r.rejected.push_back(why);
+            continue;
         }
-        r.rejected.push_back(why);
+        Interpreter in{path, kind, env, *answer};
+        // python3 finds ParaView's VTK too when PYTHONPATH points at it: one run per VTK.
+        bool same = false;
+        for (const Interpreter& other : r.interpreters)
+            same = same || other.vtk() == in.vtk();
+        if (same)
+            r.rejected.push_back(path + ": the same VTK " + in.vtk() + " as an interpreter before");
+        else
+            r.interpreters.push_back(in);
     }
-    if (r.interpreter.empty()) {
+    if (r.interpreters.empty()) {
         r.skipped = "no interpreter with VTK: neither pvbatch (Debian paraview + python3-paraview) "
                     "nor a python3 with VTK (Debian python3-vtk9) ran the peer script";
         for (const auto& why : r.rejected)
@@ -181,19 +206,25 @@ void removeIfThere(const fs::path& p) {
     fs::remove(p, ec);
 }
 
+std::string runLabel(const nlohmann::json& run) {
+    return format("VTK %s %s (%s)", run.value("vtk_version", "?").c_str(),
+                  run["peer"] == "cpu" ? "CPU ray cast" : "GPU + volumetric shadows",
+                  run.value("interpreter_kind", "?").c_str());
+}
+
 } // namespace
 
 nlohmann::json runPeers(Bench& bench) {
     nlohmann::json out;
-    const Runner runner = findRunner();
+    const Runners runners = findRunners();
     std::printf("\n== Peers: keylight GI+L+O against VTK on the same volume, transfer function, "
                 "camera and image size\n");
-    if (!runner.skipped.empty()) {
-        std::printf("   skipped: %s\n", runner.skipped.c_str());
-        bench.progress("peers skipped: " + runner.skipped);
+    out["interpreters_rejected"] = runners.rejected;
+    if (!runners.skipped.empty()) {
+        std::printf("   skipped: %s\n", runners.skipped.c_str());
+        bench.progress("peers skipped: " + runners.skipped);
         out["status"] = "skipped";
-        out["reason"] = runner.skipped;
-        out["interpreters_rejected"] = runner.rejected;
+        out["reason"] = runners.skipped;
         bench.writeJson("peers.json", out);
         return out;
     }
@@ -210,31 +241,41 @@ nlohmann::json runPeers(Bench& bench) {
                 volumes.push_back(std::move(*b));
     }
     const int timeoutS = bench.smoke() ? 120 : bench.quick() ? 600 : 1200;
-    // Smoke runs both peers in one interpreter start; otherwise one start per peer, so a peer
-    // that runs past its timeout costs only its own result.
-    std::vector<std::string> groups;
-    if (bench.smoke())
-        groups = {"cpu,gpu_shadows"};
-    else
-        groups = {kPeers[0], kPeers[1]};
+
+    // The runs: every interpreter's CPU ray caster, and the shadows on each interpreter whose
+    // VTK has them (said unsupported once when none has). Smoke runs both peers in one start per
+    // interpreter; otherwise one start per peer, so a peer that runs past its timeout costs only
+    // its own result.
+    struct Job {
+        const Interpreter* interp;
+        std::vector<std::string> peers;
+    };
+    std::vector<Job> jobs;
+    bool anyShadows = false;
+    for (const Interpreter& in : runners.interpreters) {
+        anyShadows = anyShadows || in.shadows();
+        if (bench.smoke()) {
+            jobs.push_back({&in, {"cpu", "gpu_shadows"}});
+        } else {
+            jobs.push_back({&in, {"cpu"}});
+            if (in.shadows())
+                jobs.push_back({&in, {"gpu_shadows"}});
+        }
+    }
+    if (!anyShadows && !bench.smoke()) // the script says why in its own words
+        jobs.push_back({&runners.interpreters.front(), {"gpu_shadows"}});
 
     out["status"] = "measured";
-    out["interpreter"] = runner.interpreter;
-    out["interpreters_rejected"] = runner.rejected;
-    out["probe"] = runner.probe;
-    out["interpreter_kind"] = runner.kind;
-    out["display"] = runner.display.empty() ? "DISPLAY" : "xvfb-run -a";
+    nlohmann::json interps = nlohmann::json::array();
+    for (const Interpreter& in : runners.interpreters)
+        interps.push_back({{"path", in.path}, {"kind", in.kind}, {"probe", in.probe}});
+    out["interpreters"] = interps;
+    out["display"] = runners.display.empty() ? "DISPLAY" : "xvfb-run -a";
     out["image"] = format("%dx%d", size, size);
     out["timeout_s"] = timeoutS;
     nlohmann::json volumeResults = nlohmann::json::array();
     std::vector<std::vector<std::string>> rows;
-    struct Line {
-        std::string label;
-        double keylightFps;
-        nlohmann::json peers;
-    };
-    std::vector<Line> lines;
-    std::string vtkVersion, glRenderer;
+    std::string glRenderer;
 
     for (const BenchVolume& bv : volumes) {
         // keylight: the Table 1 orbit (azimuth 30 + 15 deg per frame), GI+L+O, after a first
@@ -261,12 +302,16 @@ nlohmann::json runPeers(Bench& bench) {
                 keylightImage = std::move(image);
             wall.push_back(ft.wallMs);
         }
-        const double keylightMs = median(wall);
+        const double keylightMs = median(wall), keylightFps = 1000.0 / keylightMs;
         const fs::path keylightPng = bench.path("peers_" + bv.key + "_keylight.png");
         writeImage(keylightPng, keylightImage);
 
         // The inputs of the peer script: the normalized volume as float32 and the preset.
         const fs::path raw = bench.path("peers_" + bv.key + ".f32");
+        struct RemoveOnExit {
+            fs::path path;
+            ~RemoveOnExit() { removeIfThere(path); }
+        } removeRaw{raw}; // a copy of the volume, also when a peer fails
         const fs::path tfFile = bench.path("peers_" + bv.key + "_tf.json");
         {
             std::ofstream f(raw, std::ios::binary);
@@ -284,71 +329,81 @@ nlohmann::json runPeers(Bench& bench) {
             " --volume %s --dims %d %d %d --spacing %.17g %.17g %.17g --tf %s --size %d %d"
             " --warmups %d --elevation %.17g --distance %.17g --fov %.17g --up %s --step %.17g"
             " --unit-distance %.17g --key-light %.17g %.17g %.17g --fill %.17g %.17g %.17g %.17g"
-            " --background %.17g %.17g %.17g --anisotropy %.17g --image-prefix %s --azimuths",
+            " --background %.17g %.17g %.17g --anisotropy %.17g --azimuths",
             quote(raw.string()).c_str(), d.x, d.y, d.z, s.x, s.y, s.z,
             quote(tfFile.string()).c_str(), p.width, p.height, bench.warmups(),
             p.camera.elevationDeg, p.camera.distance, p.camera.fovDeg, upAxisName(p.camera.up),
             p.stepScale * bv.volume.referenceStep(), bv.volume.referenceStep(),
             p.keyLight.direction.x, p.keyLight.direction.y, p.keyLight.direction.z, p.fill.ka,
             p.fill.kd, p.fill.ks, p.fill.shininess, p.background.x, p.background.y, p.background.z,
-            p.phaseG, quote(bench.path("peers_" + bv.key + "_vtk_").string()).c_str());
+            p.phaseG);
         for (double az : azimuths)
             args += format(" %g", az);
 
-        nlohmann::json peers;
-        for (const std::string& group : groups) {
-            std::stringstream names(group);
-            std::vector<std::string> members;
-            for (std::string n; std::getline(names, n, ',');) {
-                members.push_back(n);
-                removeIfThere(bench.path("peers_" + bv.key + "_vtk_" + n + ".png"));
+        nlohmann::json runs = nlohmann::json::array();
+        for (const Job& job : jobs) {
+            const Interpreter& in = *job.interp;
+            std::string group;
+            for (const auto& m : job.peers) {
+                group += (group.empty() ? "" : ",") + m;
+                removeIfThere(bench.path("peers_" + bv.key + "_" + in.kind + "_" + m + ".png"));
             }
-            const fs::path stdoutFile = bench.path("peers_" + bv.key + "_" + members[0] + ".out");
-            const fs::path log = bench.path("peers_" + bv.key + "_" +
-                                            (members.size() > 1 ? "all" : members[0]) + ".log");
-            const std::string command = "LIBGL_ALWAYS_SOFTWARE=1 " + runner.display +
-                                        "timeout --kill-after=10 " + std::to_string(timeoutS) +
-                                        " " + quote(runner.interpreter) + " " +
-                                        quote(runner.script) + args + " --peers " + group + " >" +
-                                        quote(stdoutFile.string()) + " 2>" + quote(log.string());
-            bench.progress(format("%s: %s peer %s (log %s)", bv.key.c_str(), runner.kind.c_str(),
-                                  group.c_str(), log.string().c_str()));
+            const std::string stem = "peers_" + bv.key + "_" + in.kind + "_" +
+                                     (job.peers.size() > 1 ? "all" : job.peers[0]);
+            const fs::path stdoutFile = bench.path(stem + ".out"), log = bench.path(stem + ".log");
+            const std::string command =
+                "LIBGL_ALWAYS_SOFTWARE=1 " + runners.display + "timeout --kill-after=10 " +
+                std::to_string(timeoutS) + " " + in.env + quote(in.path) + " " +
+                quote(runners.script) + args + " --image-prefix " +
+                quote(bench.path("peers_" + bv.key + "_" + in.kind + "_").string()) + " --peers " +
+                group + " >" + quote(stdoutFile.string()) + " 2>" + quote(log.string());
+            bench.progress(format("%s: %s (VTK %s) peer %s (log %s)", bv.key.c_str(),
+                                  in.kind.c_str(), in.vtk().c_str(), group.c_str(),
+                                  log.string().c_str()));
             const int rc = std::system(command.c_str());
             const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
             const std::string text = readText(stdoutFile);
             removeIfThere(stdoutFile);
+            auto base = [&](const std::string& m) {
+                return nlohmann::json{{"peer", m},
+                                      {"interpreter", in.path},
+                                      {"interpreter_kind", in.kind},
+                                      {"vtk_version", in.vtk()},
+                                      {"log", log.string()}};
+            };
             if (status == 124 || status == 137) {
-                for (const auto& m : members)
-                    peers[m] = {{"status", "timed out"},
-                                {"reason", format("no result within %d s", timeoutS)}};
+                for (const auto& m : job.peers) {
+                    nlohmann::json e = base(m);
+                    e["status"] = "timed out";
+                    e["reason"] = format("no result within %d s", timeoutS);
+                    runs.push_back(e);
+                }
                 continue;
             }
             if (status != 0)
                 throw Error(format("peers: %s %s failed (exit %d) on %s; its log %s ends:\n",
-                                   runner.kind.c_str(), runner.script.c_str(), status,
-                                   bv.key.c_str(), log.string().c_str()) +
+                                   in.path.c_str(), runners.script.c_str(), status, bv.key.c_str(),
+                                   log.string().c_str()) +
                             lastLines(readText(log), 12));
-            const auto brace = text.rfind("\n{");
-            const std::string json = brace == std::string::npos ? text : text.substr(brace + 1);
             nlohmann::json result;
             try {
-                result = nlohmann::json::parse(json);
+                result = nlohmann::json::parse(lastJsonLine(text));
             } catch (const nlohmann::json::exception& e) {
-                throw Error("peers: " + runner.script + " printed no JSON object on " + bv.key +
+                throw Error("peers: " + runners.script + " printed no JSON object on " + bv.key +
                             " (" + e.what() + "); log " + log.string());
             }
-            vtkVersion = result.value("vtk_version", "");
-            for (const auto& m : members) {
+            for (const auto& m : job.peers) {
                 if (!result["peers"].contains(m))
-                    throw Error("peers: " + runner.script + " reported nothing for peer " + m);
-                nlohmann::json e = result["peers"][m];
+                    throw Error("peers: " + runners.script + " reported nothing for peer " + m);
+                nlohmann::json e = base(m);
+                e.update(result["peers"][m]);
                 if (!e.value("supported", false)) {
                     e["status"] = "unsupported";
-                    peers[m] = e;
+                    runs.push_back(e);
                     continue;
                 }
                 e["status"] = "measured";
-                e["keylight_fps_ratio"] = (1000.0 / keylightMs) / e["fps"].get<double>();
+                e["keylight_fps_ratio"] = keylightFps / e["fps"].get<double>();
                 if (e.contains("gl_renderer"))
                     glRenderer = e["gl_renderer"].get<std::string>();
                 const Image peerImage = readImage(e["image"].get<std::string>());
@@ -357,97 +412,96 @@ nlohmann::json runPeers(Bench& bench) {
                 if (!(iou >= 0.5))
                     throw Error(format("peers: %s's image %s and keylight's %s do not show the "
                                        "same view (silhouette overlap %.2f < 0.5)",
-                                       m.c_str(), e["image"].get<std::string>().c_str(),
+                                       runLabel(e).c_str(), e["image"].get<std::string>().c_str(),
                                        keylightPng.string().c_str(), iou));
-                peers[m] = e;
+                runs.push_back(e);
             }
         }
-        removeIfThere(raw);
 
-        nlohmann::json v = {{"volume", bv.key},
-                            {"label", bv.label},
-                            {"dims", format("%dx%dx%d", d.x, d.y, d.z)},
-                            {"note", bv.note},
-                            {"azimuths_deg", azimuths},
-                            {"warmups", bench.warmups()},
-                            {"transfer_function", tfFile.string()},
-                            {"keylight",
-                             {{"mode", "GI+L+O"},
-                              {"frames_ms", wall},
-                              {"median_ms", keylightMs},
-                              {"fps", 1000.0 / keylightMs},
-                              {"image", keylightPng.string()}}},
-                            {"peers", peers}};
-        volumeResults.push_back(v);
-        rows.push_back({bv.key, "keylight GI+L+O", format("%.4g", 1000.0 / keylightMs),
+        // The ratios the issue asks for: against the fastest VTK CPU ray caster measured, and
+        // against the shadows.
+        auto best = [&](const char* peer) -> const nlohmann::json* {
+            const nlohmann::json* b = nullptr;
+            for (const auto& r : runs)
+                if (r["peer"] == peer && r["status"] == "measured" &&
+                    (!b || r["fps"].get<double>() > (*b)["fps"].get<double>()))
+                    b = &r;
+            return b;
+        };
+        nlohmann::json summary;
+        for (const char* peer : {"cpu", "gpu_shadows"})
+            if (const auto* b = best(peer))
+                summary[std::string("keylight_over_") + peer] = {
+                    {"ratio", (*b)["keylight_fps_ratio"]}, {"against", runLabel(*b)}};
+        volumeResults.push_back({{"volume", bv.key},
+                                 {"label", bv.label},
+                                 {"dims", format("%dx%dx%d", d.x, d.y, d.z)},
+                                 {"note", bv.note},
+                                 {"azimuths_deg", azimuths},
+                                 {"warmups", bench.warmups()},
+                                 {"transfer_function", tfFile.string()},
+                                 {"keylight",
+                                  {{"mode", "GI+L+O"},
+                                   {"frames_ms", wall},
+                                   {"median_ms", keylightMs},
+                                   {"fps", keylightFps},
+                                   {"image", keylightPng.string()}}},
+                                 {"runs", runs},
+                                 {"summary", summary}});
+        rows.push_back({bv.key, "keylight GI+L+O", "", "", "measured", format("%.4g", keylightFps),
                         format("%.4g", keylightMs), "", "", keylightPng.string()});
-        for (const char* m : kPeers) {
-            if (!peers.contains(m))
-                continue;
-            const auto& e = peers[m];
-            const bool ok = e["status"] == "measured";
-            rows.push_back(
-                {bv.key, std::string("vtk ") + m,
-                 ok ? format("%.4g", e["fps"].get<double>()) : e["status"].get<std::string>(),
-                 ok ? format("%.4g", e["median_ms"].get<double>()) : "",
-                 ok ? format("%.4g", e["keylight_fps_ratio"].get<double>()) : "",
-                 ok ? format("%.3f", e["silhouette_iou_vs_keylight"].get<double>()) : "",
-                 ok ? e["image"].get<std::string>() : ""});
+        for (const auto& r : runs) {
+            const bool ok = r["status"] == "measured";
+            rows.push_back({bv.key, std::string("vtk ") + r["peer"].get<std::string>(),
+                            r["interpreter_kind"].get<std::string>(),
+                            r["vtk_version"].get<std::string>(), r["status"].get<std::string>(),
+                            ok ? format("%.4g", r["fps"].get<double>()) : "",
+                            ok ? format("%.4g", r["median_ms"].get<double>()) : "",
+                            ok ? format("%.4g", r["keylight_fps_ratio"].get<double>()) : "",
+                            ok ? format("%.3f", r["silhouette_iou_vs_keylight"].get<double>()) : "",
+                            ok ? r["image"].get<std::string>() : ""});
         }
-        lines.push_back({bv.label, 1000.0 / keylightMs, peers});
     }
-    out["vtk_version"] = vtkVersion;
     out["gl_renderer"] = glRenderer;
     out["volumes"] = volumeResults;
     bench.writeJson("peers.json", out);
     bench.writeCsv("peers.csv",
-                   {"volume", "renderer", "fps", "median_ms", "keylight_fps_ratio",
-                    "silhouette_iou_vs_keylight", "image"},
+                   {"volume", "renderer", "interpreter", "vtk_version", "status", "fps",
+                    "median_ms", "keylight_fps_ratio", "silhouette_iou_vs_keylight", "image"},
                    rows);
 
     std::printf("   %dx%d, perspective, distance 3.5 radii, elevation 20 deg, azimuth orbit 15 deg "
                 "per frame; fps = 1000 / median wall time of %d frames after %d warm-up "
                 "(render + read-back)\n",
                 size, size, bench.reps(), bench.warmups());
-    std::printf("   peers: %s %s, VTK %s, OpenGL %s (LIBGL_ALWAYS_SOFTWARE=1%s)\n",
-                runner.kind.c_str(), runner.interpreter.c_str(), vtkVersion.c_str(),
+    std::printf("   OpenGL: %s (LIBGL_ALWAYS_SOFTWARE=1%s)\n",
                 glRenderer.empty() ? "?" : glRenderer.c_str(),
-                runner.display.empty() ? "" : ", xvfb-run -a");
-    for (const auto& why : runner.rejected)
+                runners.display.empty() ? "" : ", xvfb-run -a");
+    for (const Interpreter& in : runners.interpreters)
+        std::printf("   %s %s: VTK %s; CPU ray cast (Phong, no shadows): yes; GPU ray cast with "
+                    "volumetric shadows: %s\n",
+                    in.kind.c_str(), in.path.c_str(), in.vtk().c_str(),
+                    in.shadows() ? "yes" : "no (needs VTK >= 9.2, e.g. ParaView 5.11's pvbatch)");
+    for (const auto& why : runners.rejected)
         std::printf("   not used: %s\n", why.c_str());
-    for (const char* m : kPeers) {
-        std::string support = "not run";
-        for (const Line& l : lines)
-            if (l.peers.contains(m)) {
-                const auto& e = l.peers[m];
-                support = e["status"] == "unsupported" ? "no: " + e.value("reason", "")
-                          : e["status"] == "measured"  ? "yes: " + e.value("settings", "")
-                                                       : e["status"].get<std::string>();
-                break;
-            }
-        std::printf("   %s: %s\n", peerLabel(m), support.c_str());
-    }
-    std::printf("%-12s %13s %14s %9s %6s %14s %9s %6s\n", "Volume", "keylight fps", "VTK CPU fps",
-                "ratio", "IoU", "VTK shadow fps", "ratio", "IoU");
-    for (const Line& l : lines) {
-        std::printf("%-12s %13.3g", l.label.c_str(), l.keylightFps);
-        for (const char* m : kPeers) {
-            if (l.peers.contains(m) && l.peers[m]["status"] == "measured") {
-                const auto& e = l.peers[m];
-                std::printf(" %14.3g %8.3gx %6.3f", e["fps"].get<double>(),
-                            e["keylight_fps_ratio"].get<double>(),
-                            e["silhouette_iou_vs_keylight"].get<double>());
-            } else {
-                std::printf(" %14s %9s %6s",
-                            l.peers.contains(m) ? l.peers[m]["status"].get<std::string>().c_str()
-                                                : "-",
-                            "", "");
-            }
+    std::printf("%-12s %-52s %9s %14s %6s\n", "Volume", "Renderer", "fps", "keylight/peer", "IoU");
+    for (const auto& v : volumeResults) {
+        const std::string label = v["label"].get<std::string>();
+        std::printf("%-12s %-52s %9.3g\n", label.c_str(), "keylight GI+L+O",
+                    v["keylight"]["fps"].get<double>());
+        for (const auto& r : v["runs"]) {
+            if (r["status"] == "measured")
+                std::printf("%-12s %-52s %9.3g %13.3gx %6.3f\n", label.c_str(), runLabel(r).c_str(),
+                            r["fps"].get<double>(), r["keylight_fps_ratio"].get<double>(),
+                            r["silhouette_iou_vs_keylight"].get<double>());
+            else
+                std::printf("%-12s %-52s %9s  %s\n", label.c_str(), runLabel(r).c_str(),
+                            r["status"].get<std::string>().c_str(), r.value("reason", "").c_str());
         }
-        std::printf("\n");
     }
-    std::printf("   ratio = keylight fps / peer fps, same run; IoU = overlap of the non-background "
-                "pixels of the peer's image and keylight's (images peers_<volume>_*.png)\n");
+    std::printf("   keylight/peer = keylight fps / peer fps, same run; IoU = overlap of the "
+                "non-background pixels of the peer's image and keylight's (peers_<volume>_*.png); "
+                "settings of each peer in peers.json\n");
     return out;
 }
 
