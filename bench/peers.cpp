@@ -287,22 +287,27 @@ nlohmann::json runPeers(Bench& bench) {
         RenderParams p = benchParams(Mode::GI_L_O, size);
         bench.progress(bv.key + " keylight GI+L+O: first frame (shape, light volume)");
         timeFrame(renderer, p);
-        std::vector<double> wall;
+        // The orbit runs before and again after the peers: on a loaded machine the load moves
+        // while the peers run, and the ratio uses the median of both.
+        auto orbit = [&](const char* when, Image* keep) {
+            std::vector<double> wall;
+            for (std::size_t i = 0; i < azimuths.size(); ++i) {
+                const bool warm = int(i) < bench.warmups();
+                bench.progress(format("%s keylight GI+L+O %s: frame %zu/%zu%s", bv.key.c_str(),
+                                      when, i + 1, azimuths.size(), warm ? " (warm-up)" : ""));
+                p.camera.azimuthDeg = azimuths[i];
+                Image image;
+                const FrameTime ft = timeFrame(renderer, p, &image);
+                if (warm)
+                    continue;
+                if (keep && int(i) == bench.warmups())
+                    *keep = std::move(image);
+                wall.push_back(ft.wallMs);
+            }
+            return wall;
+        };
         Image keylightImage;
-        for (std::size_t i = 0; i < azimuths.size(); ++i) {
-            const bool warm = int(i) < bench.warmups();
-            bench.progress(format("%s keylight GI+L+O: frame %zu/%zu%s", bv.key.c_str(), i + 1,
-                                  azimuths.size(), warm ? " (warm-up)" : ""));
-            p.camera.azimuthDeg = azimuths[i];
-            Image image;
-            const FrameTime ft = timeFrame(renderer, p, &image);
-            if (warm)
-                continue;
-            if (int(i) == bench.warmups())
-                keylightImage = std::move(image);
-            wall.push_back(ft.wallMs);
-        }
-        const double keylightMs = median(wall), keylightFps = 1000.0 / keylightMs;
+        const std::vector<double> before = orbit("before the peers", &keylightImage);
         const fs::path keylightPng = bench.path("peers_" + bv.key + "_keylight.png");
         writeImage(keylightPng, keylightImage);
 
@@ -403,7 +408,6 @@ nlohmann::json runPeers(Bench& bench) {
                     continue;
                 }
                 e["status"] = "measured";
-                e["keylight_fps_ratio"] = keylightFps / e["fps"].get<double>();
                 if (e.contains("gl_renderer"))
                     glRenderer = e["gl_renderer"].get<std::string>();
                 const Image peerImage = readImage(e["image"].get<std::string>());
@@ -417,6 +421,14 @@ nlohmann::json runPeers(Bench& bench) {
                 runs.push_back(e);
             }
         }
+
+        const std::vector<double> after = orbit("after the peers", nullptr);
+        std::vector<double> wall = before;
+        wall.insert(wall.end(), after.begin(), after.end());
+        const double keylightMs = median(wall), keylightFps = 1000.0 / keylightMs;
+        for (auto& r : runs)
+            if (r["status"] == "measured")
+                r["keylight_fps_ratio"] = keylightFps / r["fps"].get<double>();
 
         // The ratios the issue asks for: against the fastest VTK CPU ray caster measured, and
         // against the shadows.
@@ -442,9 +454,12 @@ nlohmann::json runPeers(Bench& bench) {
                                  {"transfer_function", tfFile.string()},
                                  {"keylight",
                                   {{"mode", "GI+L+O"},
-                                   {"frames_ms", wall},
+                                   {"frames_ms_before_peers", before},
+                                   {"frames_ms_after_peers", after},
                                    {"median_ms", keylightMs},
                                    {"fps", keylightFps},
+                                   {"fps_before_peers", 1000.0 / median(before)},
+                                   {"fps_after_peers", 1000.0 / median(after)},
                                    {"image", keylightPng.string()}}},
                                  {"runs", runs},
                                  {"summary", summary}});
@@ -472,7 +487,7 @@ nlohmann::json runPeers(Bench& bench) {
 
     std::printf("   %dx%d, perspective, distance 3.5 radii, elevation 20 deg, azimuth orbit 15 deg "
                 "per frame; fps = 1000 / median wall time of %d frames after %d warm-up "
-                "(render + read-back)\n",
+                "(render + read-back); keylight: of its frames before and after the peers\n",
                 size, size, bench.reps(), bench.warmups());
     std::printf("   OpenGL: %s (LIBGL_ALWAYS_SOFTWARE=1%s)\n",
                 glRenderer.empty() ? "?" : glRenderer.c_str(),
@@ -487,8 +502,10 @@ nlohmann::json runPeers(Bench& bench) {
     std::printf("%-12s %-52s %9s %14s %6s\n", "Volume", "Renderer", "fps", "keylight/peer", "IoU");
     for (const auto& v : volumeResults) {
         const std::string label = v["label"].get<std::string>();
-        std::printf("%-12s %-52s %9.3g\n", label.c_str(), "keylight GI+L+O",
-                    v["keylight"]["fps"].get<double>());
+        std::printf("%-12s %-52s %9.3g  (before the peers %.3g, after %.3g)\n", label.c_str(),
+                    "keylight GI+L+O", v["keylight"]["fps"].get<double>(),
+                    v["keylight"]["fps_before_peers"].get<double>(),
+                    v["keylight"]["fps_after_peers"].get<double>());
         for (const auto& r : v["runs"]) {
             if (r["status"] == "measured")
                 std::printf("%-12s %-52s %9.3g %13.3gx %6.3f\n", label.c_str(), runLabel(r).c_str(),
@@ -498,6 +515,23 @@ nlohmann::json runPeers(Bench& bench) {
                 std::printf("%-12s %-52s %9s  %s\n", label.c_str(), runLabel(r).c_str(),
                             r["status"].get<std::string>().c_str(), r.value("reason", "").c_str());
         }
+    }
+    for (const auto& v : volumeResults) {
+        const auto& sm = v["summary"];
+        std::printf(
+            "   %s: keylight GI+L+O = %s the fastest VTK CPU ray cast%s, %s VTK with "
+            "volumetric shadows%s\n",
+            v["label"].get<std::string>().c_str(),
+            sm.contains("keylight_over_cpu")
+                ? format("%.3gx", sm["keylight_over_cpu"]["ratio"].get<double>()).c_str()
+                : "-",
+            sm.contains("keylight_over_cpu")
+                ? (" (" + sm["keylight_over_cpu"]["against"].get<std::string>() + ")").c_str()
+                : "",
+            sm.contains("keylight_over_gpu_shadows")
+                ? format("%.3gx", sm["keylight_over_gpu_shadows"]["ratio"].get<double>()).c_str()
+                : "-",
+            sm.contains("keylight_over_gpu_shadows") ? "" : " (not measured)");
     }
     std::printf("   keylight/peer = keylight fps / peer fps, same run; IoU = overlap of the "
                 "non-background pixels of the peer's image and keylight's (peers_<volume>_*.png); "
