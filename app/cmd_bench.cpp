@@ -38,7 +38,7 @@ void runBench(const BenchFlags& f) {
             if (!part)
                 throw InputError("--only '" + f.only + "': unknown part '" + item +
                                  "'; expected a comma-separated list of table1, latency, error, "
-                                 "scaling, ceiling, storage, popping");
+                                 "scaling, ceiling, storage, popping, peers");
             o.parts.push_back(*part);
         }
     }
@@ -53,7 +53,8 @@ void addBenchCommand(CLI::App& app) {
     auto f = std::make_shared<BenchFlags>();
     auto* cmd = app.add_subcommand(
         "bench", "Benchmarks: Table 1 fps, light-change latency, run time against error, "
-                 "scaling, machine ceiling, storage precision, light popping (docs/benchmarks.md)");
+                 "scaling, machine ceiling, storage precision, light popping, peers (VTK's ray "
+                 "casters; docs/benchmarks.md)");
     cmd->add_option("--datasets", f->datasets,
                     "Folder of the shared datasets (default $KEYLIGHT_DATASETS, else "
                     "../shared/datasets)");
@@ -62,9 +63,10 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_flag("--quick", f->quick, "Fewer sizes and repetitions: a couple of minutes");
     cmd->add_flag("--smoke", f->smoke,
                   "Tiny synthetic volumes, one repetition, every part: seconds (the ctest)");
-    cmd->add_option("--only", f->only,
-                    "Comma-separated parts: table1,latency,error,scaling,ceiling,storage,popping "
-                    "(default all)");
+    cmd->add_option(
+        "--only", f->only,
+        "Comma-separated parts: table1,latency,error,scaling,ceiling,storage,popping,peers "
+        "(default all)");
     f->deviceFlags.add(*cmd);
     cmd->callback([f] { runBench(*f); });
 }
