@@ -45,6 +45,19 @@ int run(const std::string& command, const fs::path& log) {
     return code;
 }
 
+/// Runs `command` under xvfb-run and returns the command's own exit code: xvfb-run replaces it
+/// with 5 when cleaning up its temporary directory fails (seen in CI), which says nothing about
+/// keylight.
+int runUnderXvfb(const std::string& command, const fs::path& log) {
+    const fs::path script = log.string() + ".sh", rc = log.string() + ".rc";
+    fs::remove(rc);
+    std::ofstream(script) << "#!/bin/sh\n" << command << "\necho $? > " << shellQuote(rc) << "\n";
+    const int code = run("xvfb-run -a sh " + shellQuote(script), log);
+    if (!fs::exists(rc))
+        return code; // the command never finished: xvfb-run's own failure
+    return std::stoi(readText(rc));
+}
+
 void requireViewerEnvironment() {
     if (std::system("command -v xvfb-run > /dev/null 2>&1") != 0)
         test::skipTest("xvfb-run not found (install xvfb xauth libgl1-mesa-dri)");
@@ -58,11 +71,11 @@ void writeScript(const fs::path& path, const json& events) {
 
 json runScript(const fs::path& dir, const json& events, const std::string& extra = "") {
     writeScript(dir / "events.json", events);
-    const int code = run("xvfb-run -a " + kBinary + " view" + kSmall + " --script " +
-                             shellQuote(dir / "events.json") + " --screenshot " +
-                             shellQuote(dir / "viewer.pfm") + " --stats " +
-                             shellQuote(dir / "stats.json") + extra,
-                         dir / "viewer");
+    const int code =
+        runUnderXvfb(kBinary + " view" + kSmall + " --script " + shellQuote(dir / "events.json") +
+                         " --screenshot " + shellQuote(dir / "viewer.pfm") + " --stats " +
+                         shellQuote(dir / "stats.json") + extra,
+                     dir / "viewer");
     REQUIRE(code == 0);
     REQUIRE(fs::exists(dir / "viewer.pfm"));
     const json stats = json::parse(readText(dir / "stats.json"));
@@ -187,9 +200,8 @@ TEST_CASE("transfer-function edits rebuild the light only, and the export render
 
     // A point that does not exist is a scripted input error naming the event.
     writeScript(dir / "bad.json", json::parse(R"([{"type":"tf-delete","index":40}])"));
-    CHECK(run("xvfb-run -a " + kBinary + " view" + kSmall + " --script " +
-                  shellQuote(dir / "bad.json"),
-              dir / "bad") == 1);
+    CHECK(runUnderXvfb(kBinary + " view" + kSmall + " --script " + shellQuote(dir / "bad.json"),
+                       dir / "bad") == 1);
     CHECK_THAT(readText(dir / "bad.err"),
                Catch::Contains("event 0 (tf-delete)") && Catch::Contains("no opacity point 40"));
 }
