@@ -124,23 +124,13 @@ public:
     void openDevice() {
         ctx_ = openContext(f_.deviceFlags.device, f_.deviceFlags.samplingPath());
         const DeviceInfo& d = ctx_->info();
-        std::string driver, version;
-        try {
-            driver = d.device.getInfo<CL_DRIVER_VERSION>();
-            version = d.device.getInfo<CL_DEVICE_VERSION>();
-        } catch (const std::exception&) {
-        }
-        auto trim = [](std::string s) {
-            while (!s.empty() && (s.back() == '\0' || s.back() == ' '))
-                s.pop_back();
-            return s;
-        };
+        const DeviceVersions versions = deviceVersions(d);
         device_ = {{"index", d.globalIndex},
                    {"name", d.deviceName},
                    {"platform", d.platformName},
                    {"type", d.isGpu ? "GPU" : "CPU"},
-                   {"device_version", trim(version)},
-                   {"driver_version", trim(driver)},
+                   {"device_version", versions.device},
+                   {"driver_version", versions.driver},
                    {"sampling", ctx_->usesImages() ? "image" : "buffer"}};
         std::printf("selftest on %s [%s], %s sampling; reference renderer on %d threads\n",
                     d.deviceName.c_str(), d.platformName.c_str(),

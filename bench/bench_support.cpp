@@ -283,24 +283,14 @@ static std::string cpuModel() {
 
 nlohmann::json Bench::machine() const {
     const DeviceInfo& d = ctx_->info();
-    std::string driver, version;
-    try {
-        driver = d.device.getInfo<CL_DRIVER_VERSION>();
-        version = d.device.getInfo<CL_DEVICE_VERSION>();
-    } catch (const std::exception&) {
-    }
-    auto trim = [](std::string s) {
-        while (!s.empty() && (s.back() == '\0' || s.back() == ' '))
-            s.pop_back();
-        return s;
-    };
+    const DeviceVersions versions = deviceVersions(d);
     return {{"cpu", cpuModel()},
             {"hardware_threads", std::thread::hardware_concurrency()},
             {"device", d.deviceName},
             {"device_type", d.isGpu ? "GPU" : "CPU"},
             {"platform", d.platformName},
-            {"device_version", trim(version)},
-            {"driver_version", trim(driver)},
+            {"device_version", versions.device},
+            {"driver_version", versions.driver},
             {"sampling", ctx_->usesImages() ? "image" : "buffer"}};
 }
 

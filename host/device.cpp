@@ -11,6 +11,19 @@
 
 namespace keylight {
 
+DeviceVersions deviceVersions(const DeviceInfo& info) {
+    DeviceVersions v;
+    try {
+        v.driver = info.device.getInfo<CL_DRIVER_VERSION>();
+        v.device = info.device.getInfo<CL_DEVICE_VERSION>();
+    } catch (const std::exception&) {
+    }
+    for (std::string* s : {&v.driver, &v.device})
+        while (!s->empty() && (s->back() == '\0' || s->back() == ' '))
+            s->pop_back();
+    return v;
+}
+
 std::vector<DeviceInfo> listDevices() {
     std::vector<DeviceInfo> out;
     std::vector<cl::Platform> platforms;

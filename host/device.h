@@ -25,6 +25,13 @@ struct DeviceInfo {
     cl::Device device;
 };
 
+/// CL_DRIVER_VERSION and CL_DEVICE_VERSION without trailing NULs and spaces ("" where the driver
+/// does not answer), for reports.
+struct DeviceVersions {
+    std::string driver, device;
+};
+DeviceVersions deviceVersions(const DeviceInfo& info);
+
 /// Every OpenCL device of every platform; empty if there is no platform.
 std::vector<DeviceInfo> listDevices();
 

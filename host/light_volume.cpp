@@ -243,13 +243,17 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         p.slice.s[2] = plan.firstSlice + s * plan.direction;
         p.ring.s[0] = (s - 1) % slots;
         p.ring.s[1] = s % slots;
+        // light_step and light_transmit read the same five first arguments.
+        auto setTapArgs = [&](cl::Kernel& k) {
+            k.setArg(0, volume);
+            k.setArg(1, sliceData);
+            k.setArg(2, transfer);
+            k.setArg(3, occupancy);
+            k.setArg(4, ring);
+        };
         if (fused) {
             withClErrors("light_step arguments", [&] {
-                step_.setArg(0, volume);
-                step_.setArg(1, sliceData);
-                step_.setArg(2, transfer);
-                step_.setArg(3, occupancy);
-                step_.setArg(4, ring);
+                setTapArgs(step_);
                 step_.setArg(5, scratch_);
                 step_.setArg(6, light);
                 step_.setArg(7, p);
@@ -258,11 +262,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             continue;
         }
         withClErrors("light_transmit arguments", [&] {
-            transmit_.setArg(0, volume);
-            transmit_.setArg(1, sliceData);
-            transmit_.setArg(2, transfer);
-            transmit_.setArg(3, occupancy);
-            transmit_.setArg(4, ring);
+            setTapArgs(transmit_);
             transmit_.setArg(5, product);
             transmit_.setArg(6, p);
         });
