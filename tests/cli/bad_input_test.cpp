@@ -4,6 +4,7 @@
 // output file appears (an existing one is left byte for byte as it was). Every input is generated
 // here, in the test's scratch folder.
 #include "common/image.h"
+#include "tests/support/deflate.h"
 #include "tests/support/test_support.h"
 
 #include <catch2/catch.hpp>
@@ -17,13 +18,13 @@
 #include <string>
 #include <sys/wait.h>
 #include <vector>
-#include <zlib.h>
 
 namespace fs = std::filesystem;
 
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
+using keylight::test::deflated;
 
 fs::path scratch() {
     static const fs::path dir = keylight::test::scratchDir("cli_bad_input");
@@ -47,21 +48,6 @@ Bytes ramp(std::size_t n) {
     for (std::size_t i = 0; i < n; ++i)
         b[i] = std::uint8_t(i * 37 + 11);
     return b;
-}
-
-Bytes gzipBytes(const Bytes& in, bool gzip) {
-    z_stream zs{};
-    REQUIRE(deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, gzip ? 16 + MAX_WBITS : MAX_WBITS,
-                         8, Z_DEFAULT_STRATEGY) == Z_OK);
-    Bytes out(deflateBound(&zs, uLong(in.size())) + 64);
-    zs.next_in = const_cast<Bytef*>(in.data());
-    zs.avail_in = uInt(in.size());
-    zs.next_out = out.data();
-    zs.avail_out = uInt(out.size());
-    REQUIRE(deflate(&zs, Z_FINISH) == Z_STREAM_END);
-    out.resize(zs.total_out);
-    deflateEnd(&zs);
-    return out;
 }
 
 Bytes floats(std::size_t n, std::size_t badIndex, float bad) {
@@ -179,7 +165,7 @@ void makeInputs() {
     writeFile(d / "nanvoxel.nrrd",
               nrrd("type: float\ndimension: 3\nsizes: 4 4 4\nendian: little\nencoding: raw\n"),
               floats(64, 7, std::nanf("")));
-    const Bytes gz = gzipBytes(ramp(64), true);
+    const Bytes gz = deflated(ramp(64), true);
     writeFile(d / "gz_corrupt.nrrd",
               nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: gzip\n"),
               Bytes{0x1f, 0x8b, 0x08, 0x00, 0xde, 0xad, 0xbe, 0xef, 0x00, 0x03,
@@ -195,7 +181,7 @@ void makeInputs() {
     writeFile(d / "gz_claims_2gib.nrrd",
               nrrd("type: ushort\ndimension: 3\nsizes: 1024 1024 1024\nendian: little\n"
                    "encoding: gzip\n"),
-              gzipBytes(Bytes(100, 0), true));
+              deflated(Bytes(100, 0), true));
     writeFile(d / "gz_none.nrrd", nrrd("type: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: gzip\n"),
               {});
 
@@ -227,7 +213,7 @@ void makeInputs() {
     writeFile(d / "zcorrupt.mha", mhd(kMhdU8 + "CompressedData = True\n"),
               Bytes{0x78, 0x9c, 0xde, 0xad, 0xbe, 0xef, 0x01, 0x02, 0x03});
     {
-        Bytes z = gzipBytes(ramp(64), false);
+        Bytes z = deflated(ramp(64), false);
         z.resize(z.size() / 2);
         writeFile(d / "zsize.mha",
                   mhd(kMhdU8 + "CompressedData = True\nCompressedDataSize = 100000\n"), z);

@@ -8,34 +8,19 @@
 #include "compare/image_diff.h"
 #include "reference/reference_renderer.h"
 #include "tests/io/io_test_util.h"
+#include "tests/support/deflate.h"
 #include "tests/support/test_support.h"
 
 #include <bzlib.h>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
-#include <zlib.h>
 
 using namespace keylight;
 using namespace keylight::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::uint8_t> deflated(const std::vector<std::uint8_t>& in, bool gzip) {
-    z_stream zs{};
-    REQUIRE(deflateInit2(&zs, 6, Z_DEFLATED, gzip ? 16 + MAX_WBITS : MAX_WBITS, 8,
-                         Z_DEFAULT_STRATEGY) == Z_OK);
-    std::vector<std::uint8_t> out(deflateBound(&zs, uLong(in.size())) + 64);
-    zs.next_in = const_cast<Bytef*>(in.data());
-    zs.avail_in = uInt(in.size());
-    zs.next_out = out.data();
-    zs.avail_out = uInt(out.size());
-    REQUIRE(deflate(&zs, Z_FINISH) == Z_STREAM_END);
-    out.resize(zs.total_out);
-    deflateEnd(&zs);
-    return out;
-}
 
 std::vector<std::uint8_t> bzipped(const std::vector<std::uint8_t>& in) {
     std::vector<std::uint8_t> out(in.size() + in.size() / 100 + 700);

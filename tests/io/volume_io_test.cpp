@@ -3,6 +3,7 @@
 // naming the file and the problem.
 #include "common/volume_io.h"
 #include "tests/io/io_test_util.h"
+#include "tests/support/deflate.h"
 #include "tests/support/test_support.h"
 
 #include <algorithm>
@@ -10,7 +11,6 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
-#include <zlib.h>
 
 using namespace keylight;
 using namespace keylight::test;
@@ -32,21 +32,6 @@ std::vector<std::uint8_t> swapped(std::vector<std::uint8_t> bytes, std::size_t w
     for (std::size_t i = 0; i + width <= bytes.size(); i += width)
         std::reverse(bytes.begin() + std::ptrdiff_t(i), bytes.begin() + std::ptrdiff_t(i + width));
     return bytes;
-}
-
-std::vector<std::uint8_t> compress(const std::vector<std::uint8_t>& in, bool gzip) {
-    z_stream zs{};
-    REQUIRE(deflateInit2(&zs, 6, Z_DEFLATED, gzip ? 16 + MAX_WBITS : MAX_WBITS, 8,
-                         Z_DEFAULT_STRATEGY) == Z_OK);
-    std::vector<std::uint8_t> out(deflateBound(&zs, uLong(in.size())) + 64);
-    zs.next_in = const_cast<Bytef*>(in.data());
-    zs.avail_in = uInt(in.size());
-    zs.next_out = out.data();
-    zs.avail_out = uInt(out.size());
-    REQUIRE(deflate(&zs, Z_FINISH) == Z_STREAM_END);
-    out.resize(zs.total_out);
-    deflateEnd(&zs);
-    return out;
 }
 
 std::string nrrdHeader(const std::string& type, const std::string& sizes,
@@ -133,7 +118,7 @@ TEST_CASE("big-endian NRRD, MetaImage and raw are swapped to native", "[io][endi
                                  tn + ".raw\n"));
         requireSame(v, readVolume(dir / (tn + ".nhdr")));
 
-        writeBytes(dir / (tn + ".nrrd"), compress(big, true),
+        writeBytes(dir / (tn + ".nrrd"), deflated(big, true),
                    nrrdHeader(nrrdName, "5 4 3",
                               "spacings: 0.5 1.9532 2.5\nendian: big\nencoding: gzip\n\n"));
         requireSame(v, readVolume(dir / (tn + ".nrrd")));
@@ -195,7 +180,7 @@ TEST_CASE("NRRD header features", "[io][nrrd]") {
         fs::create_directories(dir / "sub");
         std::vector<std::uint8_t> padded = {1, 2, 3, 4};
         padded.insert(padded.end(), v.bytes.begin(), v.bytes.end());
-        writeBytes(dir / "sub" / "d.raw.gz", compress(padded, true));
+        writeBytes(dir / "sub" / "d.raw.gz", deflated(padded, true));
         writeText(dir / "gz.nhdr", nrrdHeader("short", "5 4 3",
                                               "endian: little\nencoding: gz\nbyte skip: 4\n"
                                               "data file: sub/d.raw.gz\n"));
@@ -228,7 +213,7 @@ TEST_CASE("MetaImage header features", "[io][metaimage]") {
         CHECK(back.bytes == v.bytes);
     }
     SECTION("compressed LOCAL data without CompressedDataSize") {
-        writeBytes(dir / "c.mha", compress(v.bytes, false),
+        writeBytes(dir / "c.mha", deflated(v.bytes, false),
                    "ObjectType = Image\nNDims = 3\nDimSize = 5 4 3\nCompressedData = True\n"
                    "ElementType = MET_USHORT\nElementDataFile = LOCAL\n");
         CHECK(readMetaImage(dir / "c.mha").bytes == v.bytes);
@@ -302,7 +287,7 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
         requireInputError([&] { readVolume(dir / "ascii.mha"); }, {"ascii.mha", "BinaryData"});
     }
     SECTION("corrupt gzip in NRRD") {
-        auto gz = compress(v.bytes, true);
+        auto gz = deflated(v.bytes, true);
         for (std::size_t i = 12; i < gz.size() - 8; ++i)
             gz[i] ^= 0x5a;
         writeBytes(dir / "corrupt.nrrd", gz,
@@ -310,31 +295,31 @@ TEST_CASE("bad volume files are input errors naming the file and the problem", "
         requireInputError([&] { readVolume(dir / "corrupt.nrrd"); }, {"corrupt.nrrd", "corrupt"});
     }
     SECTION("truncated gzip stream") {
-        auto gz = compress(v.bytes, true);
+        auto gz = deflated(v.bytes, true);
         gz.resize(gz.size() / 2);
         writeBytes(dir / "cut.nrrd", gz,
                    nrrdHeader("ushort", "5 4 3", "endian: little\nencoding: gzip\n\n"));
         requireInputError([&] { readVolume(dir / "cut.nrrd"); }, {"cut.nrrd", "truncated"});
     }
     SECTION("gzip data that inflates to too few or too many bytes") {
-        writeBytes(dir / "gzshort.nrrd", compress(shorter, true),
+        writeBytes(dir / "gzshort.nrrd", deflated(shorter, true),
                    nrrdHeader("ushort", "5 4 3", "endian: little\nencoding: gzip\n\n"));
         requireInputError([&] { readVolume(dir / "gzshort.nrrd"); },
                           {"gzshort.nrrd", "truncated", "120", "117"});
-        writeBytes(dir / "gzlong.nrrd", compress(longer, true),
+        writeBytes(dir / "gzlong.nrrd", deflated(longer, true),
                    nrrdHeader("ushort", "5 4 3", "endian: little\nencoding: gzip\n\n"));
         requireInputError([&] { readVolume(dir / "gzlong.nrrd"); },
                           {"gzlong.nrrd", "oversized", "120"});
     }
     SECTION("corrupt zlib in MetaImage, and a cut stream with CompressedDataSize beyond the file") {
-        auto z = compress(v.bytes, false);
+        auto z = deflated(v.bytes, false);
         z[0] = 0x12; // not a zlib header
         writeBytes(dir / "corrupt.mha", z,
                    "NDims = 3\nDimSize = 5 4 3\nCompressedData = True\nElementType = MET_USHORT\n"
                    "ElementDataFile = LOCAL\n");
         requireInputError([&] { readVolume(dir / "corrupt.mha"); },
                           {"corrupt.mha", "corrupt zlib"});
-        auto cut = compress(v.bytes, false);
+        auto cut = deflated(v.bytes, false);
         cut.resize(cut.size() / 2);
         writeBytes(
             dir / "zsize.mha", cut,
