@@ -283,7 +283,7 @@ private:
         std::string what = name + " " + std::to_string(v.dims.x) + "x" + std::to_string(v.dims.y) +
                            "x" + std::to_string(v.dims.z);
         if (stride > 1) {
-            v = decimate(v, stride);
+            v = decimated(v, stride);
             what += " every " + std::to_string(stride) + "th voxel -> " + std::to_string(v.dims.x) +
                     "x" + std::to_string(v.dims.y) + "x" + std::to_string(v.dims.z);
         }
@@ -336,21 +336,6 @@ private:
         std::transform(s.begin(), s.end(), s.begin(),
                        [](unsigned char ch) { return char(std::tolower(ch)); });
         return s;
-    }
-
-    static Volume decimate(const Volume& full, int stride) {
-        Volume v;
-        v.dims = (full.dims + stride - 1) / stride;
-        v.spacing = full.spacing * double(stride);
-        v.windowLo = full.windowLo;
-        v.windowHi = full.windowHi;
-        v.name = full.name + " /" + std::to_string(stride);
-        v.f.resize(v.voxelCount());
-        for (int z = 0; z < v.dims.z; ++z)
-            for (int y = 0; y < v.dims.y; ++y)
-                for (int x = 0; x < v.dims.x; ++x)
-                    v.f[v.index(x, y, z)] = full.at(x * stride, y * stride, z * stride);
-        return v;
     }
 
     /// Compares, writes the difference images and records the case.

@@ -228,4 +228,19 @@ Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std
     return vol;
 }
 
+Volume decimated(const Volume& full, int stride) {
+    if (stride < 1)
+        throw Error("decimated: stride " + std::to_string(stride) + " is not >= 1");
+    Volume v = full;
+    v.dims = (full.dims + stride - 1) / stride;
+    v.spacing = full.spacing * double(stride);
+    v.name = full.name + " /" + std::to_string(stride);
+    v.f.assign(v.voxelCount(), 0.0f);
+    for (int z = 0; z < v.dims.z; ++z)
+        for (int y = 0; y < v.dims.y; ++y)
+            for (int x = 0; x < v.dims.x; ++x)
+                v.f[v.index(x, y, z)] = full.at(x * stride, y * stride, z * stride);
+    return v;
+}
+
 } // namespace keylight

@@ -85,4 +85,8 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::n
 /// A volume made in memory from a function, for tests and the built-in scene.
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name);
 
+/// Every stride-th voxel per axis (from voxel 0), the spacing times stride so the box keeps its
+/// size within a voxel; everything else as `full`. For quick reference renders of big volumes.
+Volume decimated(const Volume& full, int stride);
+
 } // namespace keylight

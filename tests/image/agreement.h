@@ -20,20 +20,7 @@ inline Volume loadDataset(const std::string& name, int stride = 1) {
     if (!path)
         skipTest("dataset " + name + " not found under ../shared/datasets (set KEYLIGHT_DATASETS)");
     const Volume full = normalize(readVolume(*path));
-    if (stride == 1)
-        return full;
-    Volume v;
-    v.dims = (full.dims + stride - 1) / stride;
-    v.spacing = full.spacing * double(stride);
-    v.windowLo = full.windowLo;
-    v.windowHi = full.windowHi;
-    v.name = full.name + " /" + std::to_string(stride);
-    v.f.resize(v.voxelCount());
-    for (int z = 0; z < v.dims.z; ++z)
-        for (int y = 0; y < v.dims.y; ++y)
-            for (int x = 0; x < v.dims.x; ++x)
-                v.f[v.index(x, y, z)] = full.at(x * stride, y * stride, z * stride);
-    return v;
+    return stride == 1 ? full : decimated(full, stride);
 }
 
 /// Largest absolute difference between two equally long sequences.

@@ -272,3 +272,25 @@ TEST_CASE("makeVolume keeps what it is given", "[volume]") {
     CHECK(v.name == "pair");
     CHECK_THROWS_AS(makeVolume({2, 2, 1}, {1.0, 1.0, 1.0}, {0.0f}, "short"), Error);
 }
+
+TEST_CASE("decimated keeps every stride-th voxel and the box", "[volume]") {
+    std::vector<float> f(5 * 4 * 3);
+    for (std::size_t i = 0; i < f.size(); ++i)
+        f[i] = float(i);
+    Volume full = makeVolume({5, 4, 3}, {1.0, 2.0, 0.5}, f, "ramp");
+    full.windowLo = 3.0;
+    full.windowHi = 9.0;
+    const Volume v = decimated(full, 2);
+    CHECK(v.dims == glm::ivec3(3, 2, 2));
+    CHECK(v.spacing == glm::dvec3(2.0, 4.0, 1.0));
+    CHECK(v.windowLo == 3.0);
+    CHECK(v.windowHi == 9.0);
+    CHECK(v.name == "ramp /2");
+    REQUIRE(v.f.size() == 12);
+    for (int z = 0; z < 2; ++z)
+        for (int y = 0; y < 2; ++y)
+            for (int x = 0; x < 3; ++x)
+                CHECK(v.at(x, y, z) == full.at(2 * x, 2 * y, 2 * z));
+    CHECK(decimated(full, 1).f == full.f);
+    CHECK_THROWS(decimated(full, 0));
+}
