@@ -19,7 +19,7 @@ cl_float4 f4(glm::dvec3 v, double w = 0.0) {
 // Host wrapper of ceiling_march; the argument order lives here only.
 class CeilingMarchKernel {
 public:
-    /// lanes: ceiling_march_lanes, eight rays per work-item (as raycast_lanes.cl).
+    /// lanes: ceiling_march_lanes, eight rays per work-item (as raycast.cl at KL_LANES 8).
     CeilingMarchKernel(ClContext& ctx, bool lanes)
         : ctx_(ctx), lanes_(lanes),
           kernel_(ctx.programs().kernel("ceiling_march.cl",

@@ -102,9 +102,9 @@ void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& 
 }
 
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage) {
+                           StorageOptions storage, int lanes) {
     const Cues cues = cuesOf(mode);
-    std::string options;
+    std::string options = "-DKL_LANES=" + std::to_string(lanes);
     if (cues.lightVolume && storage.light == Storage::Half)
         options += " -DKL_LIGHT_HALF";
     if (cues.lightVolume && storage.light == Storage::Byte)
@@ -129,13 +129,16 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
 }
 
 RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                             StorageOptions storage, bool lanes)
-    : ctx_(ctx), lanes_(lanes),
-      kernel_(ctx.programs().kernel(
-          lanes ? "raycast_lanes.cl" : "raycast.cl", lanes ? "raycast_lanes" : "raycast",
-          raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage))) {
-    if (lanes && ctx.usesImages())
+                             StorageOptions storage, int lanes)
+    : ctx_(ctx), lanes_(lanes) {
+    if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
+        throw Error("the ray cast's lane width must be 1, 4, 8 or 16, got " +
+                    std::to_string(lanes));
+    if (lanes != 1 && ctx.usesImages())
         throw Error("the lane-packed ray cast needs buffer sampling");
+    kernel_ = ctx.programs().kernel(
+        "raycast.cl", "raycast",
+        raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage, lanes));
 }
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
@@ -151,8 +154,9 @@ void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape
         kernel_.setArg(5, image);
         kernel_.setArg(6, p);
     });
-    if (lanes_) // eight pixels of a row per work-item
-        ctx_.enqueue("raycast", kernel_, cl::NDRange((p.image.s[0] + 7) / 8, p.image.s[1]),
+    if (lanes_ > 1) // lanes_ pixels of a row per work-item
+        ctx_.enqueue("raycast", kernel_,
+                     cl::NDRange((p.image.s[0] + lanes_ - 1) / lanes_, p.image.s[1]),
                      cl::NDRange(2, 4));
     else
         ctx_.enqueue("raycast", kernel_, cl::NDRange(p.image.s[0], p.image.s[1]),

@@ -34,17 +34,20 @@ struct StorageOptions {
     Storage shape = Storage::Float;
 };
 
-/// Kernel build options for a mode and camera: the cues it uses, -DKL_ORTHO, -DKL_USE_IMAGES,
-/// and the stored formats of the volumes the cues sample (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...).
+/// Kernel build options for a mode and camera: the lane width -DKL_LANES, the cues it uses,
+/// -DKL_ORTHO, -DKL_USE_IMAGES, and the stored formats of the volumes the cues sample
+/// (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...).
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage = {});
+                           StorageOptions storage = {}, int lanes = 1);
 
 class RaycastKernel {
 public:
-    /// lanes: kernels/raycast_lanes.cl (eight rays per work-item; buffer sampling, any storage,
-    /// fewer than 2^31 voxels and light values) instead of raycast.cl.
+    /// Rays per work-item on CPU devices (KL_LANES; 1 is the GPU form).
+    static constexpr int kCpuLanes = 8;
+    /// lanes: rays per work-item, 1 (any sampling, any volume size) or 4, 8, 16 (buffer
+    /// sampling, fewer than 2^31 voxels and light values).
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                  StorageOptions storage = {}, bool lanes = false);
+                  StorageOptions storage = {}, int lanes = 1);
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,
@@ -52,7 +55,7 @@ public:
 
 private:
     ClContext& ctx_;
-    bool lanes_;
+    int lanes_;
     cl::Kernel kernel_;
 };
 

@@ -305,10 +305,10 @@ Image Renderer::render(const RenderParams& params) {
     const StorageOptions storage{params.lightStorage, params.shapeStorage};
     // The lane ray cast indexes the light volume's floats with 32-bit lanes too.
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
-    const bool lanes = rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit;
+    const int lanes =
+        rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit ? RaycastKernel::kCpuLanes : 1;
     auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
-                                                   ctx_->usesImages(), skipEmpty_, storage) +
-                                    (lanes ? " lanes" : "")];
+                                                   ctx_->usesImages(), skipEmpty_, storage, lanes)];
     if (!raycast)
         raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
                                                   skipEmpty_, storage, lanes);

@@ -41,8 +41,8 @@ public:
             lightKey_.reset();
         lightLanes_ = enabled;
     }
-    /// The lane-packed ray cast on buffer devices (on by default;
-    /// kernels/raycast_lanes.cl). Off: raycast.cl's one ray per work-item.
+    /// The lane-packed ray cast on buffer devices (on by default; kernels/raycast.cl with
+    /// KL_LANES 8). Off: one ray per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
     /// The current brick classification (for tests and the benchmark).
     const Occupancy& occupancy() const { return occupancy_; }

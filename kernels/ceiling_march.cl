@@ -2,7 +2,7 @@
 // and sample positions (docs/model.md "Camera", "Ray march"), with only a trilinear sample of a
 // float buffer and a bare front-to-back composite per step: no transfer function, no shading,
 // no early termination. Its samples per second bound what raycast.cl can reach on a device
-// (ceiling_march_lanes below: the same for raycast_lanes.cl).
+// (ceiling_march_lanes below: the same for its CPU form, KL_LANES 8).
 //   volume: data f (n = dims.xyz, x fastest); image: width * height float4 (rgb = composite,
 //   w = transmittance), row 0 at the top; counts: samples marched per pixel.
 //   eye, forward, right, up: camera (world); screen: x tan(fov/2) * W/H, y tan(fov/2);
@@ -62,7 +62,7 @@ __kernel void ceiling_march(__global const float* volume, __global float4* image
 }
 
 // The same march with eight rays (pixels px0 .. px0 + 7 of a row) per work-item in float8
-// lanes, as raycast_lanes.cl packs the ray cast on CPU devices; the bench takes the faster of
+// lanes, as raycast.cl at KL_LANES 8 packs the ray cast on CPU devices; the bench takes the faster of
 // the two as the ceiling. Loads are gathered lane by lane.
 inline float8 cm_gather(__global const float* a, int8 i) {
     return (float8)(a[i.s0], a[i.s1], a[i.s2], a[i.s3], a[i.s4], a[i.s5], a[i.s6], a[i.s7]);

@@ -1,20 +1,57 @@
-// Front-to-back ray casting (M17-M23, docs/model.md "Camera" and "Ray march").
+// Front-to-back ray casting (M17-M23, docs/model.md "Camera" and "Ray march"), one source for
+// every device: each work-item casts KL_LANES rays, pixels px0 .. px0 + KL_LANES - 1 of one row, in
+// the lanes of one vector (lanes.clh; 1 on GPUs, 8 on CPU devices, where PoCL runs a work-item's
+// code scalar and the lanes are the vectorization). Each lane keeps its own sample index: a lane
+// in an empty brick leaps while the others shade, a finished lane (past its box, or opaque) idles
+// until all are done.
 //   volume: data f (n, x fastest); shape: g volume (n); light: light volume (m, rgba, rgb = L);
-//   transfer: table of p.dims.w float4 entries; image: width * height float4, row 0 at the top.
+//   transfer: table of p.dims.w rgba entries (4 floats each); image: width * height float4, row 0
+//   at the top.
 // Options (each cue is compiled out when its mode does not use it, never multiplied by 1):
 //   KL_CUE_GI (light volume), KL_CUE_L (fill light, needs the gradient), KL_CUE_O (shape factor),
-//   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers),
+//   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers; KL_LANES 1),
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
-//   decoded with p.lightDecode and p.shapeDecode).
+//   decoded with p.lightDecode and p.shapeDecode, per corner).
+// With KL_LANES 1 the grids are sampled through sampling.clh and storage.clh (size_t indices, any
+// volume size); with more lanes the loads are gathered lane by lane with 32-bit indices (volumes
+// of fewer than 2^31 voxels and light values).
+#include "lanes.clh"
 #include "sampling.clh"
 #include "shared_types.clh"
-#include "storage.clh"
 #include "transfer.clh"
 
+#if defined(KL_USE_IMAGES) && KL_LANES != 1
+#error "image sampling is one ray per work-item (KL_LANES 1)"
+#endif
+
+#if KL_LANES == 1
+#include "storage.clh"
+
+// The grids at one point: sampling.clh's and storage.clh's rules.
+typedef float3 kl_point;
+KL_INLINE kl_point kl_point_at(int3 n, lanef ux, lanef uy, lanef uz) {
+    return (float3)(ux, uy, uz);
+}
+KL_INLINE lanef kl_ray_data(KL_SCALAR_GRID volume, int3 n, const kl_point* at) {
+    return kl_sample_scalar(volume, n, *at);
+}
+KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
+    return kl_sample_shape(shape, n, *at, decode.xy);
+}
+KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lanef lz,
+                            float4 decode, lanef* r, lanef* g, lanef* b) {
+    const float3 v = kl_sample_light(light, m, (float3)(lx, ly, lz), decode);
+    *r = v.x;
+    *g = v.y;
+    *b = v.z;
+}
+
 #ifdef KL_CUE_L
-// Central differences of the trilinear sample at u +- one voxel on each axis (M17), times 1/(2s).
-inline float3 kl_gradient(KL_SCALAR_GRID volume, int3 n, float3 u, float3 halfInvSpacing) {
+// The gradient's differences f(u + e_i) - f(u - e_i) (M17).
+KL_INLINE void kl_ray_gradient(KL_SCALAR_GRID volume, int3 n, const kl_point* at, lanef ux,
+                               lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+    const float3 u = *at;
 #ifndef KL_USE_IMAGES
     // Away from the border the six taps share the centre sample's fractional weights, so they
     // need only the 2x2x2 centre block plus one layer of 4 voxels on each side of each axis (32
@@ -32,135 +69,369 @@ inline float3 kl_gradient(KL_SCALAR_GRID volume, int3 n, float3 u, float3 halfIn
         mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), w.x),                                    \
             mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), w.x), w.y),                      \
         w.z)
-        const float3 grad = (float3)(TRI(1, 0, 0) - TRI(-1, 0, 0), TRI(0, 1, 0) - TRI(0, -1, 0),
-                                     TRI(0, 0, 1) - TRI(0, 0, -1));
+        *gx = TRI(1, 0, 0) - TRI(-1, 0, 0);
+        *gy = TRI(0, 1, 0) - TRI(0, -1, 0);
+        *gz = TRI(0, 0, 1) - TRI(0, 0, -1);
 #undef TRI
 #undef V
-        return grad * halfInvSpacing;
+        return;
     }
 #endif
-    const float3 grad = (float3)(kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
-                                     kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0)),
-                                 kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
-                                     kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0)),
-                                 kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
-                                     kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f)));
-    return grad * halfInvSpacing;
-}
-
-// M17/M18: Blinn-Phong with |N.l|; an undefined normal gives k_a + k_d and no specular.
-inline float kl_fill_light(KL_SCALAR_GRID volume, const RaycastParams* p, float3 pos, float3 u,
-                           float3 dir) {
-    const float3 grad = kl_gradient(volume, p->dims.xyz, u, 0.5f * p->invSpacing.xyz);
-    const float len = length(grad);
-    if (len < p->march.w)
-        return p->fill.x + p->fill.y;
-    const float3 normal = -grad / len;
-    const float3 l = normalize(p->fillPos.xyz - pos);
-    const float3 h = normalize(l - dir);
-    const float nh = dot(normal, h);
-    // nh^n for nh > 0 as exp2(n log2 nh), cheaper than pow on PoCL (6 % of a GI+L+O frame on
-    // bonsai), relative error about n ulp; pow(0, n) is 0 for n > 0 (1 for n = 0).
-    const float specular =
-        nh > 0.0f ? exp2(p->fill.w * log2(nh)) : (p->fill.w > 0.0f ? 0.0f : 1.0f);
-    return p->fill.x + p->fill.y * fabs(dot(normal, l)) + p->fill.z * specular;
+    *gx = kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
+          kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0));
+    *gy = kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
+          kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0));
+    *gz = kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
+          kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f));
 }
 #endif
 
-// Ray parameter where the ray leaves the box [lo, hi].
-inline float kl_exit(float3 origin, float3 inv, float3 lo, float3 hi) {
-    const float3 ta = (lo - origin) * inv, tb = (hi - origin) * inv;
-    const float3 tmax = fmax(ta, tb);
-    return fmin(fmin(tmax.x, tmax.y), tmax.z);
+// occupancy[i].
+KL_INLINE lanei kl_gather_occupancy(__global const uchar* occupancy, lanei i) {
+    return occupancy[i];
+}
+
+#else // KL_LANES > 1: corner blocks gathered lane by lane
+
+// dst = LOAD(i) for every lane of the index vector i.
+#if KL_LANES == 8
+#define KL_GATHER_INTO(dst, LOAD, i)                                                               \
+    dst = (lanef)(LOAD((i).s0), LOAD((i).s1), LOAD((i).s2), LOAD((i).s3), LOAD((i).s4),            \
+                  LOAD((i).s5), LOAD((i).s6), LOAD((i).s7))
+#else
+#define KL_GATHER_INTO(dst, LOAD, i)                                                               \
+    {                                                                                              \
+        union {                                                                                    \
+            lanei v;                                                                               \
+            int s[KL_LANES];                                                                       \
+        } ii_;                                                                                     \
+        union {                                                                                    \
+            lanef v;                                                                               \
+            float s[KL_LANES];                                                                     \
+        } oo_;                                                                                     \
+        ii_.v = (i);                                                                               \
+        for (int j_ = 0; j_ < KL_LANES; ++j_)                                                      \
+            oo_.s[j_] = LOAD(ii_.s[j_]);                                                           \
+        dst = oo_.v;                                                                               \
+    }
+#endif
+
+// The stored light and g volumes (storage.clh): the same blend with each corner decoded.
+#define KL_DEFINE_BLEND(NAME, GRID, LOAD)                                                          \
+    inline lanef NAME(GRID grid, const kl_corners8* k, int channels, int c, float scale,           \
+                      float offset) {                                                              \
+        const lanei a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;                          \
+        lanef v[8];                                                                                \
+        const lanei idx[8] = {k->r00 * channels + a0, k->r00 * channels + a1,                      \
+                              k->r10 * channels + a0, k->r10 * channels + a1,                      \
+                              k->r01 * channels + a0, k->r01 * channels + a1,                      \
+                              k->r11 * channels + a0, k->r11 * channels + a1};                     \
+        for (int q = 0; q < 8; ++q) {                                                              \
+            const lanei i = idx[q];                                                                \
+            KL_GATHER_INTO(v[q], LOAD, i);                                                         \
+        }                                                                                          \
+        const lanef c00 = mix(v[0], v[1], k->wx), c10 = mix(v[2], v[3], k->wx);                    \
+        const lanef c01 = mix(v[4], v[5], k->wx), c11 = mix(v[6], v[7], k->wx);                    \
+        return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);                             \
+    }
+
+#if defined(KL_LIGHT_HALF)
+#define KL_LIGHT_GRID __global const half*
+#define KL_LOAD_LIGHT(i) vload_half((i), grid)
+#elif defined(KL_LIGHT_BYTE)
+#define KL_LIGHT_GRID __global const uchar*
+#define KL_LOAD_LIGHT(i) ((float)grid[(i)] * scale) // code * light per code step
+#else
+#define KL_LIGHT_GRID __global const float*
+#define KL_LOAD_LIGHT(i) grid[(i)]
+#endif
+KL_DEFINE_BLEND(kl_blend_light, KL_LIGHT_GRID, KL_LOAD_LIGHT)
+
+#if defined(KL_SHAPE_HALF)
+#define KL_SHAPE_GRID __global const half*
+#define KL_LOAD_SHAPE(i) vload_half((i), grid)
+#elif defined(KL_SHAPE_BYTE)
+#define KL_SHAPE_GRID __global const uchar*
+#define KL_LOAD_SHAPE(i) fma((float)grid[(i)], scale, offset) // g of code 0 + code * step
+#else
+#define KL_SHAPE_GRID __global const float*
+#define KL_LOAD_SHAPE(i) grid[(i)]
+#endif
+KL_DEFINE_BLEND(kl_blend_shape, KL_SHAPE_GRID, KL_LOAD_SHAPE)
+
+// The grids at KL_LANES points: the data's and g's corner block, shared by their samples.
+typedef kl_corners8 kl_point;
+KL_INLINE kl_point kl_point_at(int3 n, lanef ux, lanef uy, lanef uz) {
+    return kl_corners_lanes(n, ux, uy, uz);
+}
+KL_INLINE lanef kl_ray_data(__global const float* volume, int3 n, const kl_point* at) {
+    return kl_blend(volume, at, 1, 0);
+}
+KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
+    return kl_blend_shape(shape, at, 1, 0, decode.y, decode.x);
+}
+KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lanef lz,
+                            float4 decode, lanef* r, lanef* g, lanef* b) {
+    const kl_corners8 lk = kl_corners_lanes(m, lx, ly, lz);
+    *r = kl_blend_light(light, &lk, 4, 0, decode.x, 0.0f);
+    *g = kl_blend_light(light, &lk, 4, 1, decode.y, 0.0f);
+    *b = kl_blend_light(light, &lk, 4, 2, decode.z, 0.0f);
+}
+
+#ifdef KL_CUE_L
+// The gradient's differences f(u + e_i) - f(u - e_i) (M17). For a lane at least a voxel inside
+// the border the six samples are the centre sample's corner block `at` shifted by one voxel, with
+// its weights (32 distinct voxels); elsewhere the generic rule. The choice is per lane, by the
+// lane's own position (never by its neighbours), so a sample's value does not depend on where the
+// other rays are: skipping stays bit-exact.
+inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at, lanef ux,
+                            lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+    const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
+    const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
+                           y < (float)(n.y - 2) && z < (float)(n.z - 2);
+    const int sy = n.x, sz = n.x * n.y;
+    // Lanes that are not interior read around a safe interior voxel; their result is replaced.
+    const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
+    const lanef wx = at->wx, wy = at->wy, wz = at->wz;
+#define V(dx, dy, dz) kl_gather(v, base + ((dx) + (dy)*sy + (dz)*sz))
+#define TRI(ax, ay, az)                                                                            \
+    mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
+            mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), wx), wy),                                \
+        mix(mix(V(ax, ay, az + 1), V(ax + 1, ay, az + 1), wx),                                     \
+            mix(V(ax, ay + 1, az + 1), V(ax + 1, ay + 1, az + 1), wx), wy),                        \
+        wz)
+    *gx = TRI(1, 0, 0) - TRI(-1, 0, 0);
+    *gy = TRI(0, 1, 0) - TRI(0, -1, 0);
+    *gz = TRI(0, 0, 1) - TRI(0, 0, -1);
+#undef TRI
+#undef V
+    const lanei border = shade && !interior;
+    if (any(border)) {
+        *gx = select(*gx,
+                     kl_trilinear(v, n, ux + 1.0f, uy, uz) - kl_trilinear(v, n, ux - 1.0f, uy, uz),
+                     border);
+        *gy = select(*gy,
+                     kl_trilinear(v, n, ux, uy + 1.0f, uz) - kl_trilinear(v, n, ux, uy - 1.0f, uz),
+                     border);
+        *gz = select(*gz,
+                     kl_trilinear(v, n, ux, uy, uz + 1.0f) - kl_trilinear(v, n, ux, uy, uz - 1.0f),
+                     border);
+    }
+}
+#endif
+
+// occupancy[i] for every lane.
+KL_INLINE lanei kl_gather_occupancy(__global const uchar* occupancy, lanei i) {
+#if KL_LANES == 8
+    return (lanei)(occupancy[i.s0], occupancy[i.s1], occupancy[i.s2], occupancy[i.s3],
+                   occupancy[i.s4], occupancy[i.s5], occupancy[i.s6], occupancy[i.s7]);
+#else
+    union {
+        lanei v;
+        int s[KL_LANES];
+    } idx, out;
+    idx.v = i;
+    for (int j = 0; j < KL_LANES; ++j)
+        out.s[j] = occupancy[idx.s[j]];
+    return out.v;
+#endif
+}
+#endif
+
+inline lanef kl_len(lanef x, lanef y, lanef z) {
+    return sqrt(x * x + y * y + z * z);
 }
 
 __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
-                      __global const float4* transfer, __global const uchar* occupancy,
+                      __global const float* transfer, __global const uchar* occupancy,
                       __global float4* image, RaycastParams p) {
-    const int px = get_global_id(0), py = get_global_id(1);
-    if (px >= p.image.x || py >= p.image.y)
+    const int px0 = get_global_id(0) * KL_LANES, py = get_global_id(1);
+    if (px0 >= p.image.x || py >= p.image.y)
         return;
-    const float sx = (2.0f * ((float)px + 0.5f) / (float)p.image.x - 1.0f) * p.screen.x;
+    const lanei lane = KL_IOTA;
+    const lanei valid = px0 + lane < p.image.x;
+    const lanef sx =
+        (2.0f * (kl_convert_lanef(px0 + lane) + 0.5f) / (float)p.image.x - 1.0f) * p.screen.x;
     const float sy = (1.0f - 2.0f * ((float)py + 0.5f) / (float)p.image.y) * p.screen.y;
 #ifdef KL_ORTHO
-    const float3 origin = p.eye.xyz + p.screen.z * (sx * p.right.xyz + sy * p.up.xyz);
-    const float3 dir = p.forward.xyz;
+    const lanef ox = p.eye.x + p.screen.z * (sx * p.right.x + sy * p.up.x);
+    const lanef oy = p.eye.y + p.screen.z * (sx * p.right.y + sy * p.up.y);
+    const lanef oz = p.eye.z + p.screen.z * (sx * p.right.z + sy * p.up.z);
+    const lanef dx = (lanef)(p.forward.x), dy = (lanef)(p.forward.y), dz = (lanef)(p.forward.z);
 #else
-    const float3 origin = p.eye.xyz;
-    const float3 dir = normalize(p.forward.xyz + sx * p.right.xyz + sy * p.up.xyz);
+    const lanef ox = (lanef)(p.eye.x), oy = (lanef)(p.eye.y), oz = (lanef)(p.eye.z);
+    const lanef rx = p.forward.x + sx * p.right.x + sy * p.up.x;
+    const lanef ry = p.forward.y + sx * p.right.y + sy * p.up.y;
+    const lanef rz = p.forward.z + sx * p.right.z + sy * p.up.z;
+    const lanef rl = kl_len(rx, ry, rz);
+    const lanef dx = rx / rl, dy = ry / rl, dz = rz / rl;
 #endif
     // Slab intersection with [-h, h].
-    const float3 inv = 1.0f / dir;
-    const float3 ta = (-p.halfExtent.xyz - origin) * inv, tb = (p.halfExtent.xyz - origin) * inv;
-    const float3 tmin = fmin(ta, tb), tmax = fmax(ta, tb);
-    const float t0 = fmax(fmax(fmax(tmin.x, tmin.y), tmin.z), 0.0f);
-    const float t1 = fmin(fmin(tmax.x, tmax.y), tmax.z);
+    const lanef ix = 1.0f / dx, iy = 1.0f / dy, iz = 1.0f / dz;
+    const float3 h = p.halfExtent.xyz;
+    const lanef tax = (-h.x - ox) * ix, tbx = (h.x - ox) * ix;
+    const lanef tay = (-h.y - oy) * iy, tby = (h.y - oy) * iy;
+    const lanef taz = (-h.z - oz) * iz, tbz = (h.z - oz) * iz;
+    const lanef t0 =
+        fmax(fmax(fmax(fmin(tax, tbx), fmin(tay, tby)), fmin(taz, tbz)), (lanef)(0.0f));
+    const lanef t1 = fmin(fmin(fmax(tax, tbx), fmax(tay, tby)), fmax(taz, tbz));
 
-    float3 acc = (float3)(0.0f);
-    float transmittance = 1.0f;
+    lanef accR = 0.0f, accG = 0.0f, accB = 0.0f, trans = 1.0f;
     const int3 n = p.dims.xyz;
 #ifdef KL_CUE_GI
-    // M19: Henyey-Greenstein, isotropic = 1; constant along a ray.
+    // M19: Henyey-Greenstein, isotropic = 1; constant along a ray. b^1.5 as b sqrt(b)
+    // (b >= (1 - |g|)^2 > 0): pow cost 3 % of a GI frame on PoCL.
     const float g = p.shading.y;
-    const float cosTheta = -dot(p.keyDir.xyz, dir);
-    // b^1.5 as b sqrt(b) (b >= (1 - |g|)^2 > 0): pow cost 3 % of a GI frame on PoCL.
-    const float base = 1.0f + g * g - 2.0f * g * cosTheta;
-    const float phase = (1.0f - g * g) / (base * sqrt(base));
+    const lanef cosTheta = -(p.keyDir.x * dx + p.keyDir.y * dy + p.keyDir.z * dz);
+    const lanef base = 1.0f + g * g - 2.0f * g * cosTheta;
+    const lanef phase = (1.0f - g * g) / (base * sqrt(base));
 #endif
     const float step = p.march.x;
     // Samples sit at t0 + (i + 0.5) step whatever is skipped, so skipping never moves a sample.
-    int i = 0;
-    float tEnd = t1;
+    lanei i = 0;
+    lanef tEnd = t1;
 #ifdef KL_SKIP_EMPTY
     {
         // Start and stop at the tight box of the visible bricks.
-        const float3 va = (p.visibleLo.xyz - origin) * inv, vb = (p.visibleHi.xyz - origin) * inv;
-        const float3 vmin = fmin(va, vb), vmax = fmax(va, vb);
-        const float vt0 = fmax(fmax(vmin.x, vmin.y), vmin.z);
-        tEnd = fmin(t1, fmin(fmin(vmax.x, vmax.y), vmax.z));
+        const lanef vax = (p.visibleLo.x - ox) * ix, vbx = (p.visibleHi.x - ox) * ix;
+        const lanef vay = (p.visibleLo.y - oy) * iy, vby = (p.visibleHi.y - oy) * iy;
+        const lanef vaz = (p.visibleLo.z - oz) * iz, vbz = (p.visibleHi.z - oz) * iz;
+        const lanef vt0 = fmax(fmax(fmin(vax, vbx), fmin(vay, vby)), fmin(vaz, vbz));
+        tEnd = fmin(t1, fmin(fmin(fmax(vax, vbx), fmax(vay, vby)), fmax(vaz, vbz)));
         if (p.visibleLo.w == 0.0f) // nothing visible at all
             tEnd = t0;
-        i = max(0, (int)ceil((vt0 - t0) / step - 0.5f));
+        i = max((lanei)(0), kl_convert_lanei_sat(ceil((vt0 - t0) / step - 0.5f)));
     }
-    const float3 brickSize = (float)p.bricks.w * p.spacing.xyz;
+    const float3 brick = (float)p.bricks.w * p.spacing.xyz;
 #endif
-    for (;; ++i) {
-        const float t = t0 + ((float)i + 0.5f) * step;
-        if (!(t < tEnd))
+    lanei active = valid;
+    for (;;) {
+        const lanef t = t0 + (kl_convert_lanef(i) + 0.5f) * step;
+        active = active & (t < tEnd);
+        if (!kl_any(active))
             break;
-        const float3 pos = origin + t * dir;
-        const float3 u = (pos + p.halfExtent.xyz) * p.invSpacing.xyz;
+        const lanef posx = ox + t * dx, posy = oy + t * dy, posz = oz + t * dz;
+        const lanef ux = (posx + h.x) * p.invSpacing.x;
+        const lanef uy = (posy + h.y) * p.invSpacing.y;
+        const lanef uz = (posz + h.z) * p.invSpacing.z;
+        lanei work = active;
 #ifdef KL_SKIP_EMPTY
-        const int3 b = kl_brick_of(p.bricks, u);
-        if (!kl_brick_visible(occupancy, p.bricks, b)) {
-            // Leap to the first sample past this brick (at least one sample on).
-            const float3 lo = convert_float3(b) * brickSize - p.halfExtent.xyz;
-            const float tExit = kl_exit(origin, inv, lo, lo + brickSize);
-            i = max(i, (int)ceil((tExit - t0) / step - 0.5f) - 1);
-            continue;
+        {
+            const float inv = 1.0f / (float)p.bricks.w;
+            const lanei bx = clamp(kl_convert_lanei(ux * inv), 0, p.bricks.x - 1);
+            const lanei by = clamp(kl_convert_lanei(uy * inv), 0, p.bricks.y - 1);
+            const lanei bz = clamp(kl_convert_lanei(uz * inv), 0, p.bricks.z - 1);
+            const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
+            const lanei occupied = kl_gather_occupancy(occupancy, bi) != 0;
+            const lanei leap = active & !occupied;
+            if (kl_any(leap)) {
+                // Leap to the first sample past this brick (at least one sample on).
+                const lanef lox = kl_convert_lanef(bx) * brick.x - h.x;
+                const lanef loy = kl_convert_lanef(by) * brick.y - h.y;
+                const lanef loz = kl_convert_lanef(bz) * brick.z - h.z;
+                const lanef ex = fmax((lox - ox) * ix, (lox + brick.x - ox) * ix);
+                const lanef ey = fmax((loy - oy) * iy, (loy + brick.y - oy) * iy);
+                const lanef ez = fmax((loz - oz) * iz, (loz + brick.z - oz) * iz);
+                const lanef tExit = fmin(fmin(ex, ey), ez);
+                const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
+                i = select(i, max(i, to), leap);
+            }
+            work = active & occupied;
         }
 #endif
-        const float4 tf = kl_transfer(transfer, p.dims.w, kl_sample_scalar(volume, n, u));
-        if (tf.w <= 0.0f) // transparent: adds nothing, skip the shading (docs/model.md)
-            continue;
-        const float logT = kl_log_transmittance(tf.w, p.march.y);
-        const float alpha = -expm1(logT);
-        float3 c = tf.xyz;
+        if (kl_any(work)) {
+            const kl_point at = kl_point_at(n, ux, uy, uz); // the data's and g's
+            const lanef f = kl_ray_data(volume, n, &at);
+            // M4: the transfer table at f.
+            const int size = p.dims.w;
+            const lanef x = clamp(f, 0.0f, 1.0f) * (float)(size - 1);
+            const lanei i0 = min(kl_convert_lanei(x), size - 2);
+            const lanef w = x - kl_convert_lanef(i0);
+            const lanei k = i0 * 4;
+            const lanef alphaTf = mix(kl_gather(transfer, k + 3), kl_gather(transfer, k + 7), w);
+            const lanei shade = work & (alphaTf > 0.0f); // transparent: adds nothing
+            if (kl_any(shade)) {
+                // M5 (transfer.clh's kl_log_transmittance, per lane).
+                const lanef logT =
+                    p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
+                const lanef alpha = -expm1(logT);
+                lanef cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
+                lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
+                lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
 #ifdef KL_CUE_GI
-        c *= phase *
-             kl_sample_light(light, p.lightDims.xyz, u * p.lightCellScale.xyz, p.lightDecode);
+                {
+                    lanef lr, lg, lb;
+                    kl_ray_light(light, p.lightDims.xyz, ux * p.lightCellScale.x,
+                                 uy * p.lightCellScale.y, uz * p.lightCellScale.z, p.lightDecode,
+                                 &lr, &lg, &lb);
+                    cr *= phase * lr;
+                    cg *= phase * lg;
+                    cb *= phase * lb;
+                }
 #endif
 #ifdef KL_CUE_L
-        c *= kl_fill_light(volume, &p, pos, u, dir);
+                {
+                    // M17/M18: Blinn-Phong with |N.l| on the central differences of the
+                    // trilinear sample, times 1 / (2 s); an undefined normal gives k_a + k_d and
+                    // no specular.
+                    lanef gx, gy, gz;
+                    kl_ray_gradient(volume, n, &at, ux, uy, uz, shade, &gx, &gy, &gz);
+                    gx *= 0.5f * p.invSpacing.x;
+                    gy *= 0.5f * p.invSpacing.y;
+                    gz *= 0.5f * p.invSpacing.z;
+                    const lanef len = kl_len(gx, gy, gz);
+                    const lanei defined = len >= p.march.w;
+                    const lanef safe = select((lanef)(1.0f), len, defined);
+                    const lanef nx = -gx / safe, ny = -gy / safe, nz = -gz / safe;
+                    lanef lx = p.fillPos.x - posx, ly = p.fillPos.y - posy, lz = p.fillPos.z - posz;
+                    const lanef ll = kl_len(lx, ly, lz);
+                    lx /= ll;
+                    ly /= ll;
+                    lz /= ll;
+                    lanef hx = lx - dx, hy = ly - dy, hz = lz - dz;
+                    const lanef hl = kl_len(hx, hy, hz);
+                    hx /= hl;
+                    hy /= hl;
+                    hz /= hl;
+                    const lanef nh = nx * hx + ny * hy + nz * hz;
+                    const float shininess = p.fill.w;
+                    // nh^n for nh > 0 as exp2(n log2 nh), cheaper than pow on PoCL (6 % of a
+                    // GI+L+O frame on bonsai), relative error about n ulp; pow(0, n) is 0 for
+                    // n > 0 (1 for n = 0).
+                    const lanef specular =
+                        select((lanef)(shininess > 0.0f ? 0.0f : 1.0f),
+                               exp2(shininess * log2(fmax(nh, FLT_MIN))), nh > 0.0f);
+                    const lanef lit = p.fill.x + p.fill.y * fabs(nx * lx + ny * ly + nz * lz) +
+                                      p.fill.z * specular;
+                    const lanef fill = select((lanef)(p.fill.x + p.fill.y), lit, defined);
+                    cr *= fill;
+                    cg *= fill;
+                    cb *= fill;
+                }
 #endif
 #ifdef KL_CUE_O
-        c *= clamp(kl_sample_shape(shape, n, u, p.shapeDecode.xy) + p.shading.x, 0.0f, 1.0f);
+                {
+                    const lanef s =
+                        clamp(kl_ray_shape(shape, n, &at, p.shapeDecode) + p.shading.x, 0.0f, 1.0f);
+                    cr *= s;
+                    cg *= s;
+                    cb *= s;
+                }
 #endif
-        acc += transmittance * alpha * c;
-        transmittance *= 1.0f - alpha;
-        if (transmittance < p.march.z)
-            break;
+                const lanef weight = select((lanef)(0.0f), trans * alpha, shade);
+                accR += weight * cr;
+                accG += weight * cg;
+                accB += weight * cb;
+                trans = select(trans, trans * (1.0f - alpha), shade);
+                active = active & !(shade & (trans < p.march.z)); // early termination
+            }
+        }
+        i = select(i, i + 1, active);
     }
-    const float3 pixel = acc + transmittance * p.background.xyz;
-    image[(size_t)py * (size_t)p.image.x + (size_t)px] = (float4)(pixel, 1.0f);
+    for (int j = 0; j < KL_LANES && px0 + j < p.image.x; ++j) {
+        const float T = kl_lane(trans, j);
+        image[(size_t)py * (size_t)p.image.x + (size_t)(px0 + j)] =
+            (float4)(kl_lane(accR, j) + T * p.background.x, kl_lane(accG, j) + T * p.background.y,
+                     kl_lane(accB, j) + T * p.background.z, 1.0f);
+    }
 }

@@ -113,7 +113,7 @@ TEST_CASE("early ray termination stops where the transmittance falls below the t
 
 namespace {
 
-// Max abs difference between the lane-packed ray cast and raycast.cl for the same frame.
+// Max abs difference between the lane-packed ray cast and the one-ray form for the same frame.
 double laneDifference(Renderer& renderer, const RenderParams& p) {
     renderer.setLaneRaycast(true);
     const Image a = renderer.render(p);
@@ -129,9 +129,9 @@ double laneDifference(Renderer& renderer, const RenderParams& p) {
 } // namespace
 
 TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lanes]") {
-    // kernels/raycast_lanes.cl (eight rays per work-item) against raycast.cl on the same device
-    // and the same light and g volumes: the same samples and the same arithmetic per sample, so
-    // equal up to rounding (normalize and length against sqrt, fused multiply-adds). Widths that
+    // kernels/raycast.cl at KL_LANES 8 (eight rays per work-item) against KL_LANES 1 on the same
+    // device and the same light and g volumes: the same samples and the same arithmetic per sample,
+    // so equal up to rounding (normalize and length against sqrt, fused multiply-adds). Widths that
     // are not multiples of 8, every mode, both cameras, skipping on and off, early termination.
     const Volume v = test::blobVolume({24, 20, 17}, {1, 0.9, 1.2}, 4);
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6);
@@ -170,8 +170,9 @@ TEST_CASE("the lane-packed ray cast equals the one-ray ray cast", "[raycast][lan
     CHECK(frames == 48);
 }
 
-TEST_CASE("the lane-packed ray cast decodes the stored light and g volumes as raycast.cl does",
-          "[raycast][lanes]") {
+TEST_CASE(
+    "the lane-packed ray cast decodes the stored light and g volumes as the one-ray form does",
+    "[raycast][lanes]") {
     const Volume v = test::blobVolume({24, 20, 17}, {1, 0.9, 1.2}, 4);
     Renderer renderer(test::testContext(), v,
                       test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6));

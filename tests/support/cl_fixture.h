@@ -19,9 +19,9 @@ std::shared_ptr<ClContext> testContext();
 
 /// The kernel variant an image or stress test entry runs, set per ctest entry (tests/image,
 /// tests/stress CMakeLists.txt) besides $KEYLIGHT_SAMPLING: $KEYLIGHT_TEST_LANES=off runs the
-/// one-ray and one-cell kernels (raycast.cl, light_propagation.cl: what GPUs run) on the CPU too,
-/// $KEYLIGHT_TEST_SKIP=off turns empty-space skipping off. Unset or "on": the product's default.
-/// Any other value throws an error naming the variable.
+/// one-ray and one-cell kernels (raycast.cl, light_sweep.cl at KL_LANES 1: what GPUs run) on the
+/// CPU too, $KEYLIGHT_TEST_SKIP=off turns empty-space skipping off. Unset or "on": the product's
+/// default. Any other value throws an error naming the variable.
 struct TestVariant {
     bool lanes = true, skip = true;
     std::string name() const; ///< e.g. "lanes, skipping" for the printed results
