@@ -184,6 +184,7 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     Volume vol;
     vol.dims = raw.dims;
     vol.spacing = raw.spacing;
+    vol.orientation = raw.orientation;
     vol.windowLo = lo;
     vol.windowHi = hi;
     vol.windowFromData = fromData;

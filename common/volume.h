@@ -38,6 +38,10 @@ struct RawVolume {
     /// World position of the centre of voxel (0, 0, 0) after the reader reordered the voxels so
     /// that index axis k runs along +world axis k (docs/model.md "World space").
     glm::dvec3 origin{0.0};
+    /// World direction (unit) of index axes x, y, z, as columns: identity unless the file's
+    /// directions are oblique, then the rotation left after the reorder (docs/model.md "World
+    /// space and orientation"). world(voxel i) = origin + orientation * (i * spacing).
+    glm::dmat3 orientation{1.0};
     /// The world frame: "LPS" (MetaImage; NRRD LPS, RAS or LAS converted), NRRD's own
     /// "scanner-xyz", "3d-right-handed", "3d-left-handed", or "unnamed"/"space dimension 3";
     /// empty when the header gave no orientation (raw files, NRRD with spacings only).
@@ -59,6 +63,9 @@ struct Volume {
     double windowHi = 1.0;       ///< raw value that maps to f = 1
     bool windowFromData = false; ///< the window is the data's own min..max (M2, not a --window)
     std::string name;
+    /// Index-to-world rotation (RawVolume::orientation): both renderers turn the world-space
+    /// camera and lights into the box's own frame with its transpose (docs/model.md "World space").
+    glm::dmat3 orientation{1.0};
 
     std::size_t voxelCount() const {
         return std::size_t(dims.x) * std::size_t(dims.y) * std::size_t(dims.z);

@@ -691,14 +691,14 @@ std::uint64_t bytesPerFile(const fs::path& header, const long long dims[3], Voxe
 }
 
 // ---------------------------------------------------------------------------------------------
-// Orientation. The readers reorder the voxels so that index axis k runs along +world axis k;
-// then a flipped or permuted storage of the same object gives the same RawVolume.
+// Orientation. The readers reorder the voxels so that index axis k runs along (or, for oblique
+// directions, nearest to) +world axis k; then a flipped or permuted storage of the same object
+// gives the same RawVolume. The rotation left over is RawVolume::orientation.
 
 // dirs[i]: world vector of one step along file axis i (its length is the spacing).
 void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, const fs::path& header,
                   const std::string& field) {
     glm::dvec3 unit[3];
-    const char* axis = "xyz";
     for (int i = 0; i < 3; ++i) {
         const double n = glm::length(dirs[i]);
         if (!std::isfinite(n) || !(n > 0.0))
@@ -725,32 +725,52 @@ void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, con
         }
     }
     const int* to = perms[best];
-    double worstDeg = 0.0;
-    for (int i = 0; i < 3; ++i)
-        worstDeg = std::max(worstDeg, std::acos(std::min(1.0, std::fabs(unit[i][to[i]]))) * 180.0 /
-                                          3.14159265358979323846);
-    if (worstDeg > 1e-4) {
-        std::ostringstream msg;
-        msg << "keylight: warning: " << header.string() << ": " << field << " are oblique (up to "
-            << worstDeg
-            << " degrees from the world axes); keylight renders axis-aligned boxes, so the "
-               "volume is placed along the nearest world axes (file axis 0, 1, 2 -> world "
-            << axis[to[0]] << ", " << axis[to[1]] << ", " << axis[to[2]]
-            << ") and the image is rotated by up to that angle\n";
-        std::cerr << msg.str();
-    }
 
     const glm::ivec3 oldDims = v.dims;
     bool flip[3];
     glm::ivec3 newDims;
     glm::dvec3 newSpacing;
+    glm::dmat3 rotation(0.0); // column k: the unit world direction of new index axis k
     for (int i = 0; i < 3; ++i) {
         flip[i] = dirs[i][to[i]] < 0.0;
         newDims[to[i]] = oldDims[i];
         newSpacing[to[i]] = glm::length(dirs[i]);
+        rotation[to[i]] = flip[i] ? -unit[i] : unit[i];
         if (flip[i])
             origin += double(oldDims[i] - 1) * dirs[i];
     }
+    // What is left after the reorder is a rotation near the identity when the directions are
+    // orthogonal: the renderers take it into their camera and light setup, so an oblique volume
+    // renders where it is. Sheared directions have no such rotation: they are rendered along
+    // their nearest orthonormal frame (the polar factor), with a warning giving the angle.
+    glm::dmat3 q = rotation;
+    for (int it = 0; it < 100; ++it) {
+        const glm::dmat3 next = 0.5 * (q + glm::transpose(glm::inverse(q)));
+        double change = 0.0;
+        for (int c = 0; c < 3; ++c)
+            change = std::max(change, glm::length(next[c] - q[c]));
+        q = next;
+        if (change < 1e-15)
+            break;
+    }
+    double shearDeg = 0.0;
+    for (int c = 0; c < 3; ++c)
+        shearDeg = std::max(shearDeg, std::acos(std::min(1.0, glm::dot(q[c], rotation[c]))) *
+                                          180.0 / 3.14159265358979323846);
+    if (shearDeg > 1e-4) {
+        std::ostringstream msg;
+        msg << "keylight: warning: " << header.string() << ": " << field
+            << " are not orthogonal (an axis is up to " << shearDeg
+            << " degrees from the nearest orthonormal frame); keylight renders boxes, so the "
+               "volume is rendered along that frame and the image is sheared by up to that "
+               "angle\n";
+        std::cerr << msg.str();
+    }
+    double fromIdentity = 0.0;
+    for (int c = 0; c < 3; ++c)
+        for (int r = 0; r < 3; ++r)
+            fromIdentity = std::max(fromIdentity, std::fabs(q[c][r] - (r == c ? 1.0 : 0.0)));
+    v.orientation = fromIdentity < 1e-12 ? glm::dmat3(1.0) : q; // axis-aligned stays exact
     v.spacing = newSpacing;
     v.origin = origin;
     const bool identity =
@@ -1647,17 +1667,22 @@ void writeNrrd(const fs::path& path, const RawVolume& volume, Compression compre
     if (volume.space.empty()) {
         h << "spacings: " << joinSpacing(volume.spacing) << "\n";
     } else {
-        // Voxels are held with index axis k along +world axis k, so the directions are diagonal.
+        // Voxels are held with index axis k along orientation column k (+world axis k unless
+        // the file was oblique).
         const std::string sp = volume.space == "LPS"           ? "space: left-posterior-superior"
                                : volume.space == "scanner-xyz" ? "space: scanner-xyz"
                                : volume.space == "3d-right-handed" ? "space: 3D-right-handed"
                                : volume.space == "3d-left-handed"  ? "space: 3D-left-handed"
                                                                    : "space dimension: 3";
-        const auto& s = volume.spacing;
         const auto& o = volume.origin;
-        h << sp << "\nspace directions: (" << formatDouble(s.x) << ",0,0) (0," << formatDouble(s.y)
-          << ",0) (0,0," << formatDouble(s.z) << ")\nspace origin: (" << formatDouble(o.x) << ","
-          << formatDouble(o.y) << "," << formatDouble(o.z) << ")\n";
+        h << sp << "\nspace directions:";
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec3 d = volume.orientation[k] * volume.spacing[k];
+            h << " (" << formatDouble(d.x) << "," << formatDouble(d.y) << "," << formatDouble(d.z)
+              << ")";
+        }
+        h << "\nspace origin: (" << formatDouble(o.x) << "," << formatDouble(o.y) << ","
+          << formatDouble(o.z) << ")\n";
     }
     if (voxelSize(volume.type) > 1)
         h << "endian: " << (hostIsBigEndian() ? "big" : "little") << "\n";
@@ -1699,8 +1724,11 @@ void writeMetaImage(const fs::path& path, const RawVolume& volume, Compression c
       << "CompressedData = " << (compressed ? "True" : "False") << "\n";
     if (compressed)
         h << "CompressedDataSize = " << packed.size() << "\n";
-    h << "TransformMatrix = 1 0 0 0 1 0 0 0 1\n"
-      << "Offset = " << joinSpacing(volume.origin) << "\n"
+    h << "TransformMatrix =";
+    for (int k = 0; k < 3; ++k) // the i-th triple: the world direction of index axis i (ITK)
+        for (int r = 0; r < 3; ++r)
+            h << " " << formatDouble(volume.orientation[k][r]);
+    h << "\nOffset = " << joinSpacing(volume.origin) << "\n"
       << "CenterOfRotation = 0 0 0\n"
       << "AnatomicalOrientation = RAI\n"
       << "ElementSpacing = " << joinSpacing(volume.spacing) << "\n"

@@ -50,16 +50,27 @@ CameraFrame cameraFrame(const Camera& camera, glm::dvec3 extent) {
 }
 
 RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 lightDims,
-                                int transferSize, const RenderParams& rp) {
+                                int transferSize, const RenderParams& rp,
+                                const glm::dmat3& orientation) {
     if (rp.width <= 0 || rp.height <= 0)
         throw InputError("image size must be positive, got " + std::to_string(rp.width) + "x" +
                          std::to_string(rp.height));
     const glm::dvec3 extent = glm::dvec3(dims) * spacing;
-    const CameraFrame frame = cameraFrame(rp.camera, extent);
+    // The camera and the lights are world space; the kernel works in the box's own frame, in
+    // which index axis k is +k: world vectors are turned into it with the orientation's inverse
+    // (its transpose), the only place an oblique volume enters (docs/model.md "World space").
+    const glm::dmat3 toBox = glm::transpose(orientation);
+    CameraFrame frame = cameraFrame(rp.camera, extent);
+    const glm::dvec3 fillPos = toBox * rp.fill.position.value_or(frame.eye);
+    frame.eye = toBox * frame.eye;
+    frame.forward = toBox * frame.forward;
+    frame.right = toBox * frame.right;
+    frame.up = toBox * frame.up;
     const double delta0 = std::min(spacing.x, std::min(spacing.y, spacing.z));
     const double tanHalf = std::tan(glm::radians(rp.camera.fovDeg) * 0.5);
     const glm::dvec3 lightCell = extent / glm::dvec3(lightDims);
-    const glm::dvec3 omega = unitDirection(rp.keyLight.direction).value_or(glm::dvec3(0, 0, -1));
+    const glm::dvec3 omega =
+        toBox * unitDirection(rp.keyLight.direction).value_or(glm::dvec3(0, 0, -1));
 
     RaycastParams p{};
     p.eye = f4(frame.eye);
@@ -72,7 +83,7 @@ RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 
     p.invSpacing = f4(1.0 / spacing);
     p.lightCellScale = f4(spacing / lightCell);
     p.keyDir = f4(omega);
-    p.fillPos = f4(rp.fill.position.value_or(frame.eye));
+    p.fillPos = f4(fillPos);
     p.fill = {{float(rp.fill.ka), float(rp.fill.kd), float(rp.fill.ks), float(rp.fill.shininess)}};
     p.background = f4(rp.background);
     p.march = {{float(rp.stepScale * delta0), float(rp.stepScale), float(rp.earlyTermination),

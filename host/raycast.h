@@ -16,9 +16,11 @@ struct CameraFrame {
 };
 CameraFrame cameraFrame(const Camera& camera, glm::dvec3 extent);
 
-/// The kernel's parameter block for a frame.
+/// The kernel's parameter block for a frame; orientation: the volume's index-to-world rotation
+/// (Volume::orientation), which turns the world-space camera and lights into the box's frame.
 RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 lightDims,
-                                int transferSize, const RenderParams& params);
+                                int transferSize, const RenderParams& params,
+                                const glm::dmat3& orientation = glm::dmat3(1.0));
 /// Adds the occupancy grid's size and the tight box of its visible bricks (KL_SKIP_EMPTY).
 void setVisibleBounds(RaycastParams& p, glm::ivec3 bricks, glm::ivec3 voxelLo, glm::ivec3 voxelHi,
                       bool any, glm::dvec3 spacing, glm::ivec3 dims);

@@ -24,7 +24,7 @@ bool Renderer::LightKey::operator==(const LightKey& o) const {
 
 Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const TransferFunction& tf)
     : ctx_(std::move(ctx)), dims_(volume.dims), spacing_(volume.spacing),
-      window_(volume.windowLo, volume.windowHi) {
+      orientation_(volume.orientation), window_(volume.windowLo, volume.windowHi) {
     if (volume.voxelCount() == 0 || volume.f.size() != volume.voxelCount())
         throw InputError("volume '" + volume.name +
                          "' has no voxels or a size that disagrees "
@@ -177,8 +177,12 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
                        transferVersion_};
     if (lightKey_ && *lightKey_ == key)
         return;
+    // The sweep runs along index axes: the world light direction in the box's frame.
+    KeyLight boxLight = params.keyLight;
+    if (const auto unit = unitDirection(params.keyLight.direction))
+        boxLight.direction = glm::transpose(orientation_) * *unit;
     const std::vector<SweepPlan> plans =
-        planSweeps(dims_, spacing_, params.keyLight, params.light, kTransferTableSize);
+        planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
     if (plans.front().lightDims != lightDims_) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
@@ -290,8 +294,8 @@ Image Renderer::render(const RenderParams& params) {
     }
     if (cues.object)
         ensureShape(params.shapeStorage);
-    RaycastParams rp =
-        makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize, params);
+    RaycastParams rp = makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize,
+                                         params, orientation_);
     setStorageDecode(rp, lightKey_ ? lightKey_->intensity : glm::dvec3(0.0),
                      shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,

@@ -102,6 +102,7 @@ private:
     std::shared_ptr<ClContext> ctx_;
     glm::ivec3 dims_;
     glm::dvec3 spacing_;
+    glm::dmat3 orientation_; ///< index-to-world rotation (Volume::orientation)
     glm::dvec2 window_;
     std::vector<glm::vec4> table_;
     std::uint64_t transferVersion_ = 0;

@@ -67,6 +67,10 @@ double logTransmittancePerReferenceStep(double alpha);
 /// alpha' for a path of lengthRatio = Delta / Delta0 (M5).
 double correctedOpacity(double alpha, double lengthRatio);
 
+/// A world-space vector (camera, light direction, fill position) in the box's own frame, in
+/// which index axis k is +k: the inverse (transpose) of the volume's index-to-world rotation.
+glm::dvec3 toBoxFrame(const Volume& volume, const glm::dvec3& world);
+
 /// The orbit camera of M22, built once per frame.
 struct ViewFrame {
     glm::dvec3 eye;

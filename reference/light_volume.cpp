@@ -211,7 +211,7 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
 
     const Medium medium{volume, tfTable, detail::dataGrid(volume),
                         detail::lightGrid(volume, params.scale), params.chroma};
-    const glm::dvec3 omega = *unit;
+    const glm::dvec3 omega = detail::toBoxFrame(volume, *unit); // the sweep is in index space
     const glm::dvec3 w = omega / medium.light.cell;
     LightVolume result;
     result.dims = medium.light.dims;

@@ -126,15 +126,17 @@ Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
                    "reference render: stepScale " + std::to_string(params.stepScale));
 
     const Cues cues = cuesOf(params.mode);
-    Scene scene{volume,
-                tfTable,
-                params,
-                cues,
-                detail::dataGrid(volume),
-                detail::lightGrid(volume, params.light.scale),
-                {},
-                {},
-                unitDirection(params.keyLight.direction).value_or(glm::dvec3(0, 0, -1))};
+    Scene scene{
+        volume,
+        tfTable,
+        params,
+        cues,
+        detail::dataGrid(volume),
+        detail::lightGrid(volume, params.light.scale),
+        {},
+        {},
+        detail::toBoxFrame(
+            volume, unitDirection(params.keyLight.direction).value_or(glm::dvec3(0, 0, -1)))};
     // A cue the mode does not use is neither computed nor sampled (METHOD "what is recomputed").
     if (cues.lightVolume)
         scene.lightVolume =
@@ -143,8 +145,12 @@ Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
     if (cues.object)
         scene.shape = shapeVolume(volume);
 
-    const detail::ViewFrame frame = detail::viewFrame(params.camera, volume.extent());
-    const glm::dvec3 fillPosition = params.fill.position.value_or(frame.eye);
+    // The camera and the fill light are world space; the march is in the box's frame.
+    detail::ViewFrame frame = detail::viewFrame(params.camera, volume.extent());
+    const glm::dvec3 fillPosition =
+        detail::toBoxFrame(volume, params.fill.position.value_or(frame.eye));
+    for (glm::dvec3* v : {&frame.eye, &frame.forward, &frame.right, &frame.up})
+        *v = detail::toBoxFrame(volume, *v);
 
     Image image(params.width, params.height);
     detail::parallelFor(params.height, threads, [&](int j) {

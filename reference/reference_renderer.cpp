@@ -63,6 +63,11 @@ double correctedOpacity(double alpha, double lengthRatio) {
     return -std::expm1(lengthRatio * logTransmittancePerReferenceStep(alpha));
 }
 
+glm::dvec3 toBoxFrame(const Volume& volume, const glm::dvec3& world) {
+    const glm::dmat3& r = volume.orientation; // column k: world direction of index axis k
+    return {glm::dot(r[0], world), glm::dot(r[1], world), glm::dot(r[2], world)};
+}
+
 namespace {
 
 // The orbit basis (A, B) and up axis U of docs/model.md "Camera".

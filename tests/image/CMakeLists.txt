@@ -6,7 +6,8 @@ add_executable(image_tests
   image_agreement_test.cpp
   golden_test.cpp
   batch_test.cpp
-  storage_agreement_test.cpp)
+  storage_agreement_test.cpp
+  orientation_test.cpp)
 target_link_libraries(image_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_compare keylight_flags)
 target_compile_definitions(image_tests PRIVATE
@@ -16,7 +17,7 @@ target_compile_definitions(image_tests PRIVATE
 add_dependencies(image_tests keylight)
 foreach(method loopvec cbs)
   foreach(group shape-agreement light-agreement scene-agreement golden batch storage-agreement
-          storage-agreement-half-g)
+          storage-agreement-half-g orientation-agreement)
     keylight_add_test(NAME image_${group}_${method} TARGET image_tests LABELS image
       ARGS "[${group}]" ENV "POCL_WORK_GROUP_METHOD=${method}")
   endforeach()

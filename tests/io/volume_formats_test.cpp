@@ -602,7 +602,7 @@ TEST_CASE("the same object stored flipped or permuted renders the same image",
     CHECK(swapped >= 60.0);
 }
 
-TEST_CASE("AnatomicalOrientation without a TransformMatrix; oblique directions warn",
+TEST_CASE("AnatomicalOrientation without a TransformMatrix; oblique and sheared directions",
           "[io][orientation]") {
     const fs::path dir = scratchDir("io_formats_anatomical");
     const RawVolume c = canonicalObject();
@@ -620,7 +620,8 @@ TEST_CASE("AnatomicalOrientation without a TransformMatrix; oblique directions w
     requireInputError([&] { readVolume(dir / "bad.mha"); },
                       {"bad.mha", "AnatomicalOrientation", "LXI"});
 
-    // 10 degrees about z: placed along the nearest axes, with a warning that says so.
+    // 10 degrees about z: the voxels stay as stored (the nearest axes are the file's own) and
+    // the rotation is kept in the orientation, without a warning.
     const double a = 10.0 * 3.14159265358979323846 / 180.0;
     std::ostringstream dirs;
     dirs.precision(17);
@@ -630,13 +631,51 @@ TEST_CASE("AnatomicalOrientation without a TransformMatrix; oblique directions w
         dir / "oblique.nrrd", c.bytes,
         "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 5 4\nspace: LPS\nspace directions: " +
             dirs.str() + "\nendian: little\nencoding: raw\n\n");
-    CerrCapture err;
-    const RawVolume o = readVolume(dir / "oblique.nrrd");
-    CHECK(o.bytes == c.bytes);
-    CHECK(o.spacing.y == Approx(1.5));
-    INFO("stderr: " << err.text.str());
-    CHECK(err.text.str().find("oblique") != std::string::npos);
-    CHECK(err.text.str().find("10 degrees") != std::string::npos);
+    {
+        CerrCapture err;
+        const RawVolume o = readVolume(dir / "oblique.nrrd");
+        CHECK(o.bytes == c.bytes);
+        CHECK(o.spacing.y == Approx(1.5));
+        CHECK(glm::length(o.orientation[0] - glm::dvec3(std::cos(a), std::sin(a), 0)) < 1e-15);
+        CHECK(glm::length(o.orientation[1] - glm::dvec3(-std::sin(a), std::cos(a), 0)) < 1e-15);
+        CHECK(o.orientation[2] == glm::dvec3(0, 0, 1));
+        CHECK(normalize(o).orientation == o.orientation);
+        INFO("stderr: " << err.text.str());
+        CHECK(err.text.str().find("warning") == std::string::npos);
+        // Written back, the directions and the voxels read as they were.
+        fs::remove(dir / "oblique_back.nrrd");
+        writeNrrd(dir / "oblique_back.nrrd", o, Compression::None);
+        const RawVolume back = readVolume(dir / "oblique_back.nrrd");
+        CHECK(back.bytes == o.bytes);
+        for (int k = 0; k < 3; ++k)
+            CHECK(glm::length(back.orientation[k] - o.orientation[k]) < 1e-15);
+        fs::remove(dir / "oblique_back.mha");
+        writeMetaImage(dir / "oblique_back.mha", o, Compression::None);
+        const RawVolume meta = readVolume(dir / "oblique_back.mha");
+        CHECK(meta.bytes == o.bytes);
+        for (int k = 0; k < 3; ++k)
+            CHECK(glm::length(meta.orientation[k] - o.orientation[k]) < 1e-15);
+    }
+    // Sheared directions (y 10 degrees off x's normal) have no rotation: the nearest orthonormal
+    // frame is used, with a warning that gives the angle.
+    std::ostringstream sheared;
+    sheared.precision(17);
+    sheared << "(1,0,0) (" << 1.5 * std::sin(a) << "," << 1.5 * std::cos(a) << ",0) (0,0,2)";
+    writeBytes(dir / "sheared.nrrd", c.bytes,
+               "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 5 4\nspace: LPS\n"
+               "space directions: " +
+                   sheared.str() + "\nendian: little\nencoding: raw\n\n");
+    {
+        CerrCapture err;
+        const RawVolume o = readVolume(dir / "sheared.nrrd");
+        CHECK(o.bytes == c.bytes);
+        const glm::dmat3 q = o.orientation;
+        CHECK(std::fabs(glm::dot(q[0], q[1])) < 1e-12);
+        CHECK(std::fabs(glm::determinant(q) - 1.0) < 1e-12);
+        INFO("stderr: " << err.text.str());
+        CHECK(err.text.str().find("not orthogonal") != std::string::npos);
+        CHECK(err.text.str().find("up to 5 degrees") != std::string::npos);
+    }
     // Directions that span no volume are an error.
     writeBytes(dir / "flat.nrrd", c.bytes,
                "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 6 5 4\nspace: LPS\n"

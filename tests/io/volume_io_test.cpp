@@ -160,7 +160,7 @@ TEST_CASE("NRRD header features", "[io][nrrd]") {
     const RawVolume v = makeTestVolume(VoxelType::Int16);
 
     SECTION("space directions give the spacing as vector norms; harmless fields are ignored") {
-        CerrCapture err; // the 53-degree oblique x axis is warned about (volume_formats_test)
+        CerrCapture err; // the x axis is 53 degrees off y's normal: sheared, which is warned about
         writeBytes(dir / "data.raw", v.bytes);
         writeText(dir / "dirs.nhdr",
                   "NRRD0005\n# a comment\ntype: signed short int\ndimension: 3\n"
