@@ -55,6 +55,22 @@ struct RenderOptions : ParamFlags {
     bool use(const char* flag) const { return view.empty() || cmd->count(flag) > 0; }
 };
 
+// "world (LPS) box [lo, hi] x ... x ..." and, for an oblique volume, its rotation.
+std::string worldBoxText(const Volume& v) {
+    const WorldBox b = worldBox(v);
+    char text[256];
+    std::snprintf(text, sizeof text, "world (%s) box [%g, %g] x [%g, %g] x [%g, %g]",
+                  v.space.empty() ? "no space given" : v.space.c_str(), b.lo.x, b.hi.x, b.lo.y,
+                  b.hi.y, b.lo.z, b.hi.z);
+    std::string out = text;
+    if (const double deg = obliqueDegrees(v); deg > 0.0) {
+        std::snprintf(text, sizeof text, ", index axes oblique (up to %.3g degrees from x, y, z)",
+                      deg);
+        out += text;
+    }
+    return out;
+}
+
 Volume loadVolume(const RenderOptions& o) {
     if (o.volume.empty()) {
         if (o.sceneSize < 8 || o.sceneSize > 1024)
@@ -73,12 +89,8 @@ Volume loadVolume(const RenderOptions& o) {
                  voxelTypeName(raw.type), volume.spacing.x, volume.spacing.y, volume.spacing.z,
                  volume.windowLo, volume.windowHi,
                  volume.windowFromData ? " (data min..max; set with --window)" : "");
-    if (!raw.space.empty()) {
-        const glm::dvec3 lo = raw.origin - 0.5 * raw.spacing;
-        const glm::dvec3 hi = lo + glm::dvec3(raw.dims) * raw.spacing;
-        std::fprintf(stderr, "keylight: %s: world (%s) box [%g, %g] x [%g, %g] x [%g, %g]\n",
-                     o.volume.c_str(), raw.space.c_str(), lo.x, hi.x, lo.y, hi.y, lo.z, hi.z);
-    }
+    if (!raw.space.empty())
+        std::fprintf(stderr, "keylight: %s: %s\n", o.volume.c_str(), worldBoxText(volume).c_str());
     return volume;
 }
 
@@ -166,13 +178,14 @@ void runRender(const RenderOptions& given) {
     // flags given on the command line override it.
     RenderOptions o = given;
     RenderParams base;
+    std::optional<ViewState> view;
     if (!o.view.empty()) {
-        const ViewState view = loadView(o.view);
-        base = view.params;
+        view = loadView(o.view);
+        base = view->params;
         if (o.volume.empty())
-            o.volume = view.volume;
+            o.volume = view->volume;
         if (o.tf.empty())
-            o.tf = view.transferFunction;
+            o.tf = view->transferFunction;
     }
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point a, Clock::time_point b) {
@@ -211,6 +224,9 @@ void runRender(const RenderOptions& given) {
     const ProgressScope progressScope(&progress);
     const auto t0 = Clock::now();
     const Volume volume = loadVolume(o);
+    if (view && o.volume == view->volume)
+        if (const std::string why = orientationMismatch(*view, orientationOf(volume)); !why.empty())
+            std::fprintf(stderr, "keylight: warning: %s: %s\n", o.view.c_str(), why.c_str());
     const TransferFunction tf = chooseTransferFunction(o.tf, o.tfName, o.volume);
     const auto t1 = Clock::now();
 
@@ -247,6 +263,7 @@ void runRender(const RenderOptions& given) {
     }
     const auto t2 = Clock::now();
     if (o.profile) {
+        std::printf("volume: %s\n", worldBoxText(volume).c_str());
         if (ctx) {
             printProfile(*ctx, ms(t0, t1), ms(t1, t2));
             printVolumeBytes(*renderer, frames.back());

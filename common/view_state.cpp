@@ -144,6 +144,14 @@ json viewToJson(const ViewState& state) {
                        {"shininess", p.fill.shininess},
                        {"position", p.fill.position ? vec3(*p.fill.position) : json(nullptr)}};
     j["storage"] = {{"light", storageName(p.lightStorage)}, {"shape", storageName(p.shapeStorage)}};
+    if (state.orientation) {
+        const ViewOrientation& o = *state.orientation;
+        j["orientation"] = {
+            {"space", o.space},
+            {"index_to_world", json::array({vec3(o.indexToWorld[0]), vec3(o.indexToWorld[1]),
+                                            vec3(o.indexToWorld[2])})},
+            {"origin", vec3(o.origin)}};
+    }
     return j;
 }
 
@@ -252,8 +260,58 @@ ViewState viewFromJson(const json& j, const std::string& source) {
         }
         r.finish();
     }
+    if (const json* orient = top.find("orientation")) {
+        ObjectReader r(*orient, source, "orientation.");
+        ViewOrientation o;
+        r.string("space", o.space);
+        if (const json* m = r.find("index_to_world")) {
+            if (!m->is_array() || m->size() != 3)
+                throw r.fail("orientation.index_to_world",
+                             "expected three unit vectors (the index axes), got " + m->dump());
+            for (int k = 0; k < 3; ++k)
+                o.indexToWorld[k] = r.vector("orientation.index_to_world", (*m)[k], -1.0, 1.0);
+            const glm::dmat3 gram = glm::transpose(o.indexToWorld) * o.indexToWorld;
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    if (std::fabs(gram[a][b] - (a == b ? 1.0 : 0.0)) > 1e-6)
+                        throw r.fail("orientation.index_to_world",
+                                     "expected orthonormal axes, got " + m->dump());
+        }
+        r.vector("origin", o.origin, -1e300, 1e300);
+        r.finish();
+        state.orientation = o;
+    }
     top.finish();
     return state;
+}
+
+ViewOrientation orientationOf(const Volume& volume) {
+    return {volume.space, volume.orientation, volume.origin};
+}
+
+std::string orientationMismatch(const ViewState& view, const ViewOrientation& volume) {
+    if (!view.orientation)
+        return "";
+    const ViewOrientation& saved = *view.orientation;
+    double axes = 0.0;
+    for (int k = 0; k < 3; ++k)
+        axes = std::max(axes, glm::length(saved.indexToWorld[k] - volume.indexToWorld[k]));
+    if (saved.space == volume.space && axes < 1e-9)
+        return ""; // the origin only shifts the box, which the renderers centre (M1)
+    const auto axesText = [](const glm::dmat3& m) {
+        std::ostringstream t;
+        t.precision(6);
+        for (int k = 0; k < 3; ++k)
+            t << (k ? " " : "") << "(" << m[k].x << "," << m[k].y << "," << m[k].z << ")";
+        return t.str();
+    };
+    const auto spaceText = [](const std::string& s) {
+        return s.empty() ? std::string("no named space") : s;
+    };
+    return "the view was saved with the volume's index axes along " + axesText(saved.indexToWorld) +
+           " in " + spaceText(saved.space) + ", but it is now placed along " +
+           axesText(volume.indexToWorld) + " in " + spaceText(volume.space) +
+           ": the camera and lights are world space, so the image differs from the saved view";
 }
 
 void saveView(const std::filesystem::path& path, const ViewState& state) {

@@ -185,6 +185,8 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     vol.dims = raw.dims;
     vol.spacing = raw.spacing;
     vol.orientation = raw.orientation;
+    vol.origin = raw.origin;
+    vol.space = raw.space;
     vol.windowLo = lo;
     vol.windowHi = hi;
     vol.windowFromData = fromData;
@@ -210,6 +212,27 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
         }
     });
     return vol;
+}
+
+WorldBox worldBox(const Volume& volume) {
+    WorldBox box{glm::dvec3(std::numeric_limits<double>::infinity()),
+                 glm::dvec3(-std::numeric_limits<double>::infinity())};
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec3 index; // in voxels from voxel 0's centre: a face of the first or last voxel
+        for (int a = 0; a < 3; ++a)
+            index[a] = (corner >> a) & 1 ? double(volume.dims[a]) - 0.5 : -0.5;
+        const glm::dvec3 p = volume.origin + volume.orientation * (index * volume.spacing);
+        box.lo = glm::min(box.lo, p);
+        box.hi = glm::max(box.hi, p);
+    }
+    return box;
+}
+
+double obliqueDegrees(const Volume& volume) {
+    double worst = 0.0;
+    for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, std::acos(std::clamp(volume.orientation[k][k], -1.0, 1.0)));
+    return worst * 180.0 / 3.14159265358979323846;
 }
 
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name) {

@@ -66,6 +66,8 @@ struct Volume {
     /// Index-to-world rotation (RawVolume::orientation): both renderers turn the world-space
     /// camera and lights into the box's own frame with its transpose (docs/model.md "World space").
     glm::dmat3 orientation{1.0};
+    glm::dvec3 origin{0.0}; ///< world centre of voxel (0, 0, 0) (RawVolume::origin)
+    std::string space;      ///< world frame name (RawVolume::space); empty: none given
 
     std::size_t voxelCount() const {
         return std::size_t(dims.x) * std::size_t(dims.y) * std::size_t(dims.z);
@@ -88,6 +90,16 @@ struct Volume {
 /// NaN/Inf voxel.
 inline constexpr int kFewValues = 16;
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
+
+/// The world-space bounding box [lo, hi] of the volume's box (voxel faces, not centres): origin
+/// and orientation applied, so an oblique volume gives the box around its rotated box.
+struct WorldBox {
+    glm::dvec3 lo, hi;
+};
+WorldBox worldBox(const Volume& volume);
+/// Largest angle in degrees between an index axis and the world axis of the same number (0 for a
+/// volume whose directions lie along the world axes).
+double obliqueDegrees(const Volume& volume);
 
 /// A volume made in memory from a function, for tests and the built-in scene.
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name);

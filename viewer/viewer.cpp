@@ -20,6 +20,8 @@
 #include <fstream>
 #include <imgui.h>
 #include <imgui_stdlib.h>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -235,8 +237,20 @@ private:
     void startLoad(const std::string& volume, TransferFunction tf) {
         currentTf_ = tf;
         auto loader = o_.loadVolume;
-        worker_.load([loader, volume] { return loader(volume); }, std::move(tf),
-                     volume.empty() ? "built-in scene" : fs::path(volume).filename().string());
+        auto placement = placement_; // the loaded volume's orientation, for saved views
+        {
+            const std::lock_guard<std::mutex> lock(placement->mutex);
+            placement->orientation.reset();
+        }
+        worker_.load(
+            [loader, volume, placement] {
+                Volume v = loader(volume);
+                const std::lock_guard<std::mutex> lock(placement->mutex);
+                placement->orientation = orientationOf(v);
+                return v;
+            },
+            std::move(tf),
+            volume.empty() ? "built-in scene" : fs::path(volume).filename().string());
         requestedKey_.clear();
         lastFullKey_.clear();
     }
@@ -293,13 +307,34 @@ private:
         return tfEdited_ ? " (the transfer-function edits are not in it: export them first)" : "";
     }
 
+    /// The view to save: the state and the loaded volume's orientation (when it has loaded).
+    ViewState savedState() const {
+        ViewState s = state_;
+        const std::lock_guard<std::mutex> lock(placement_->mutex);
+        s.orientation = placement_->orientation;
+        return s;
+    }
+
+    /// "; warning: ..." when a view was saved with the current volume placed otherwise.
+    std::string placementWarning(const ViewState& v) const {
+        if (v.volume != state_.volume)
+            return "";
+        const std::lock_guard<std::mutex> lock(placement_->mutex);
+        if (!placement_->orientation)
+            return "";
+        const std::string why = orientationMismatch(v, *placement_->orientation);
+        return why.empty() ? "" : "; warning: " + why;
+    }
+
     void key(const std::string& k, bool ctrl) {
         if (ctrl && k == "S") {
-            saveView(viewFile_, state_);
+            saveView(viewFile_, savedState());
             message("saved the view to " + viewFile_ + unexportedNote());
         } else if (ctrl && k == "O") {
-            applyView(loadView(viewFile_));
-            message("loaded the view from " + viewFile_);
+            ViewState v = loadView(viewFile_);
+            const std::string warning = placementWarning(v);
+            applyView(std::move(v));
+            message("loaded the view from " + viewFile_ + warning);
         } else if (k == "S") {
             screenshot(nextShotName(), false);
         } else if (k == "R") {
@@ -516,7 +551,7 @@ private:
             set(a.param, a.value, a.origin);
             break;
         case Action::Kind::SaveView:
-            saveView(a.path, state_);
+            saveView(a.path, savedState());
             message("saved the view to " + a.path + unexportedNote());
             break;
         case Action::Kind::LoadView:
@@ -986,6 +1021,11 @@ private:
     Frame shown_, lastFull_;
     long previewFrames_ = 0, fullFrames_ = 0;
     long loadingFrames_ = 0; ///< UI frames drawn while a volume loaded (the UI never froze)
+    struct Placement {
+        std::mutex mutex; ///< written by the loader on the worker thread
+        std::optional<ViewOrientation> orientation;
+    };
+    std::shared_ptr<Placement> placement_ = std::make_shared<Placement>();
     std::vector<std::string> pendingShots_;
 };
 

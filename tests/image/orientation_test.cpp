@@ -195,3 +195,62 @@ TEST_CASE("an object stored in an oblique grid renders as in the axis-aligned gr
         }
     }
 }
+
+namespace {
+
+// Runs `keylight render ARGS`, returning stdout and stderr together.
+std::string runKeylight(const std::string& args) {
+    const std::string command = std::string("'") + KEYLIGHT_BINARY + "' render " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    REQUIRE(pipe != nullptr);
+    std::string text;
+    char buffer[512];
+    while (std::fgets(buffer, sizeof buffer, pipe))
+        text += buffer;
+    INFO(text);
+    REQUIRE(pclose(pipe) == 0);
+    return text;
+}
+
+} // namespace
+
+TEST_CASE("--profile prints the world box; a saved view's orientation is checked on load",
+          "[orientation-agreement]") {
+    const fs::path dir = test::scratchDir("orientation_cli");
+    const int identity[3] = {0, 1, 2};
+    const bool none[3] = {false, false, false};
+    const glm::dmat3 rotation = rotationAbout({1.0, 2.0, 3.0}, 25.0);
+    const fs::path file = writeGrid(dir / "oblique.nrrd", rotation, identity, none);
+    const std::string out = (dir / "out.png").string();
+    const std::string text = runKeylight(
+        "'" + file.string() + "' --size 8x8 --mode LOCAL --profile --force -o '" + out + "'");
+    // The box around the rotated box: centre kCentre, half width sum_k |R_ik| n_k s_k / 2.
+    glm::dvec3 half(0.0);
+    for (int k = 0; k < 3; ++k)
+        half += glm::abs(rotation[k]) * (0.5 * double(kDims[k]) * kSpacing[k]);
+    const std::size_t at = text.find("volume: world (LPS) box [");
+    INFO(text);
+    REQUIRE(at != std::string::npos);
+    double lo[3], hi[3];
+    REQUIRE(std::sscanf(text.c_str() + at,
+                        "volume: world (LPS) box [%lf, %lf] x [%lf, %lf] x [%lf, %lf]", &lo[0],
+                        &hi[0], &lo[1], &hi[1], &lo[2], &hi[2]) == 6);
+    for (int a = 0; a < 3; ++a) {
+        CHECK(lo[a] == Approx(kCentre[a] - half[a]).margin(1e-3));
+        CHECK(hi[a] == Approx(kCentre[a] + half[a]).margin(1e-3));
+    }
+    CHECK(text.find("index axes oblique (up to 24.1 degrees") != std::string::npos);
+
+    // A view saved with the volume axis-aligned, rendered with the oblique file: a warning.
+    const fs::path view = dir / "aligned_view.json";
+    {
+        std::ofstream v(view);
+        v << R"({"format": "keylight-view", "version": 1, "volume": ")" << file.string()
+          << R"(", "orientation": {"space": "LPS", "index_to_world": [[1,0,0],[0,1,0],[0,0,1]],)"
+          << R"( "origin": [0,0,0]}})";
+    }
+    const std::string warned = runKeylight("--view '" + view.string() +
+                                           "' --size 8x8 --mode LOCAL --force -o '" + out + "'");
+    CHECK(warned.find("warning: " + view.string() + ": the view was saved with the volume's") !=
+          std::string::npos);
+}

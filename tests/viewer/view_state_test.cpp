@@ -173,3 +173,43 @@ TEST_CASE("loadView names the file on I/O and syntax errors", "[view_state]") {
     CHECK_THROWS_WITH(saveView(dir / "no-such-dir" / "v.json", ViewState{}),
                       Catch::Contains("no-such-dir"));
 }
+
+TEST_CASE("a view records the volume's orientation and tells a different placement",
+          "[view_state]") {
+    ViewState v;
+    v.volume = "oblique.nrrd";
+    const double a = 0.3;
+    ViewOrientation o;
+    o.space = "LPS";
+    o.indexToWorld = glm::dmat3(glm::dvec3(std::cos(a), std::sin(a), 0.0),
+                                glm::dvec3(-std::sin(a), std::cos(a), 0.0), glm::dvec3(0, 0, 1));
+    o.origin = {1.5, -2.25, 3.0};
+    v.orientation = o;
+    const ViewState back = viewFromJson(json::parse(viewToJson(v).dump()), "mem");
+    REQUIRE(back.orientation.has_value());
+    CHECK(back.orientation->space == "LPS");
+    CHECK(back.orientation->indexToWorld == o.indexToWorld); // bit for bit
+    CHECK(back.orientation->origin == o.origin);
+    CHECK(orientationMismatch(back, o).empty());
+    // Only the origin moved: the renderers centre the box, so the view is still the same view.
+    ViewOrientation shifted = o;
+    shifted.origin += glm::dvec3(10.0);
+    CHECK(orientationMismatch(back, shifted).empty());
+    // The same file now read axis-aligned (or in another space): a warning naming both.
+    ViewOrientation aligned = o;
+    aligned.indexToWorld = glm::dmat3(1.0);
+    const std::string why = orientationMismatch(back, aligned);
+    INFO(why);
+    CHECK(why.find("(0.955336,0.29552,0)") != std::string::npos);
+    CHECK(why.find("(1,0,0) (0,1,0) (0,0,1)") != std::string::npos);
+    ViewOrientation ras = o;
+    ras.space = "scanner-xyz";
+    CHECK(!orientationMismatch(back, ras).empty());
+    // A view saved without one (older files) warns about nothing.
+    CHECK(orientationMismatch(ViewState{}, aligned).empty());
+    // Axes that are not orthonormal are refused, naming the key.
+    json j = viewToJson(v);
+    j["orientation"]["index_to_world"][0] = json::array({1.0, 0.5, 0.0});
+    CHECK(errorOf(j).find("orientation.index_to_world") != std::string::npos);
+    CHECK(errorOf(j).find("orthonormal") != std::string::npos);
+}
