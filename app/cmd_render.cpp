@@ -232,9 +232,7 @@ void runRender(const RenderOptions& given) {
 
     std::shared_ptr<ClContext> ctx;
     std::unique_ptr<Renderer> renderer;
-    std::vector<glm::vec4> table;
     if (o.backend == "reference") {
-        table = tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi});
         if (params.lightStorage != Storage::Float || params.shapeStorage != Storage::Float)
             std::fprintf(stderr, "keylight: the reference renderer works in double precision and "
                                  "ignores --light-storage and --shape-storage\n");
@@ -248,7 +246,7 @@ void runRender(const RenderOptions& given) {
     for (int i = 0; i < count; ++i) {
         const auto f0 = Clock::now();
         const Image image = renderer ? renderer->render(frames[i])
-                                     : reference::render(volume, table, frames[i], o.threads);
+                                     : reference::render(volume, tf, frames[i], o.threads);
         const auto f1 = Clock::now();
         for (float v : image.rgb)
             KEYLIGHT_CHECK(std::isfinite(v), "the rendered image has a non-finite pixel");

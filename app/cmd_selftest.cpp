@@ -317,7 +317,7 @@ private:
                 const Image gpu = renderer->render(p);
                 c.openclMs = msSince(t0);
                 t0 = Clock::now();
-                const Image ref = reference::render(v, renderer->transferTable(), p, threads_);
+                const Image ref = reference::render(v, renderer->transferFunction(), p, threads_);
                 c.referenceMs = msSince(t0);
                 writeImage(out_ / (c.name + ".opencl.pfm"), gpu);
                 writeImage(out_ / (c.name + ".reference.pfm"), ref);

@@ -154,7 +154,7 @@ Image referenceImage(Bench& bench, const BenchVolume& bv, const RenderParams& p,
                           "no early termination) on the CPU; cached as %s",
                           bv.key.c_str(), p.width, p.height, p.stepScale, pfm.string().c_str()));
     const auto t0 = std::chrono::steady_clock::now();
-    Image image = reference::render(bv.volume, table, p);
+    Image image = reference::render(bv.volume, bv.tf, p);
     *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     *cached = false;
     writeImage(pfm, image);

@@ -93,6 +93,7 @@ cl::Image3D Renderer::imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims,
 }
 
 void Renderer::setTransferFunction(const TransferFunction& tf) {
+    tf_ = tf;
     table_ = tf.table(kTransferTableSize, window_);
     withClErrors("uploading the transfer function", [&] {
         ctx_->queue().enqueueWriteBuffer(transferBuffer_, CL_TRUE, 0,

@@ -62,6 +62,8 @@ public:
     std::vector<glm::vec3> storedLightVolume(const RenderParams& params);
     glm::ivec3 lightDims(const RenderParams& params) const;
     const std::vector<glm::vec4>& transferTable() const { return table_; }
+    /// The transfer function the table was made from (the reference evaluates it itself).
+    const TransferFunction& transferFunction() const { return tf_; }
 
     /// Device bytes of the computed volumes: what the ray cast samples (in its stored format) and
     /// the float working copy kept beside it so that a storage change only repacks (0 where the
@@ -104,6 +106,7 @@ private:
     glm::dvec3 spacing_;
     glm::dmat3 orientation_; ///< index-to-world rotation (Volume::orientation)
     glm::dvec2 window_;
+    TransferFunction tf_;
     std::vector<glm::vec4> table_;
     std::uint64_t transferVersion_ = 0;
 

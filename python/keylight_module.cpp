@@ -411,7 +411,7 @@ public:
         py::gil_scoped_release release;
         volume_ = normalize(raw, w);
         if (backend_ == "reference") {
-            table_ = transfer.table(kTransferTableSize, {volume_.windowLo, volume_.windowHi});
+            tf_ = transfer;
             return;
         }
         try {
@@ -444,7 +444,7 @@ public:
                 renderer_->setLaneRaycast(!switches.noLanes);
                 image = renderer_->render(params);
             } else {
-                image = reference::render(volume_, table_, params, threads_);
+                image = reference::render(volume_, tf_, params, threads_);
             }
         }
         for (float v : image.rgb)
@@ -459,7 +459,7 @@ public:
         if (renderer_)
             renderer_->setTransferFunction(transfer);
         else
-            table_ = transfer.table(kTransferTableSize, {volume_.windowLo, volume_.windowHi});
+            tf_ = transfer;
     }
 
     /// Per-kernel enqueues and times, transfers and program builds since the last reset.
@@ -542,7 +542,7 @@ private:
     std::string backend_;
     int threads_ = 0;
     Volume volume_;
-    std::vector<glm::vec4> table_; ///< reference backend
+    TransferFunction tf_; ///< reference backend (it evaluates the function itself)
     std::shared_ptr<ClContext> ctx_;
     std::unique_ptr<Renderer> renderer_;
     std::mutex mutex_;

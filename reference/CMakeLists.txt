@@ -3,7 +3,8 @@ add_library(keylight_reference STATIC
   shape_volume.cpp
   light_volume.cpp
   raycast.cpp
-  reference_renderer.cpp)
+  reference_renderer.cpp
+  transfer_function.cpp)
 target_include_directories(keylight_reference PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(keylight_reference
   PUBLIC keylight_common

@@ -3,6 +3,7 @@
 // one paragraph of docs/model.md; everything is double precision.
 #include "common/params.h"
 #include "common/volume.h"
+#include "reference/transfer_function.h"
 
 #include <cmath>
 #include <cstddef>
@@ -60,7 +61,7 @@ struct Classification {
     glm::dvec3 color;
     double alpha;
 };
-Classification classify(const std::vector<glm::vec4>& table, double f);
+Classification classify(const TransferTable& table, double f);
 
 /// log1p(-alpha) with alpha clamped to [0, 1 - 1e-7] (M5): the log transmittance of one Delta0.
 double logTransmittancePerReferenceStep(double alpha);
@@ -102,6 +103,6 @@ void parallelFor(int count, int threads, const std::function<void(int)>& body);
 /// Throws unless the volume's dims, spacing and voxel count are consistent.
 void checkVolume(const Volume& volume);
 /// Throws unless the table has at least 2 entries.
-void checkTable(const std::vector<glm::vec4>& table);
+void checkTable(const TransferTable& table);
 
 } // namespace keylight::reference::detail

@@ -88,7 +88,7 @@ struct Slice {
 // Everything a tap needs to know about the medium.
 struct Medium {
     const Volume& volume;
-    const std::vector<glm::vec4>& table;
+    const TransferTable& table;
     GridGeometry data;
     GridGeometry light;
     double chroma;
@@ -201,7 +201,19 @@ std::vector<glm::dvec3> sweepLight(const Medium& medium, const Sweep& s,
 
 } // namespace
 
+LightVolume lightVolume(const Volume& volume, const TransferFunction& tf, const KeyLight& keyLight,
+                        const LightVolumeParams& params, Propagation propagation, int threads) {
+    detail::checkVolume(volume);
+    return lightVolume(volume, transferTable(tf, volume), keyLight, params, propagation, threads);
+}
+
 LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+                        const KeyLight& keyLight, const LightVolumeParams& params,
+                        Propagation propagation, int threads) {
+    return lightVolume(volume, fromSharedTable(tfTable), keyLight, params, propagation, threads);
+}
+
+LightVolume lightVolume(const Volume& volume, const TransferTable& tfTable,
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads) {
     detail::checkVolume(volume);

@@ -17,7 +17,7 @@ using detail::GridGeometry;
 // What every ray of a frame reads; the cue volumes are empty when the mode does not use them.
 struct Scene {
     const Volume& volume;
-    const std::vector<glm::vec4>& table;
+    const TransferTable& table;
     const RenderParams& params;
     Cues cues;
     GridGeometry data;
@@ -115,8 +115,19 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
 
 } // namespace
 
+Image render(const Volume& volume, const TransferFunction& tf, const RenderParams& params,
+             int threads) {
+    detail::checkVolume(volume);
+    return render(volume, transferTable(tf, volume), params, threads);
+}
+
 Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
              const RenderParams& params, int threads) {
+    return render(volume, fromSharedTable(tfTable), params, threads);
+}
+
+Image render(const Volume& volume, const TransferTable& tfTable, const RenderParams& params,
+             int threads) {
     detail::checkVolume(volume);
     detail::checkTable(tfTable);
     KEYLIGHT_CHECK(params.width > 0 && params.height > 0, "reference render: image size " +

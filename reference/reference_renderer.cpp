@@ -46,12 +46,12 @@ double sampleScalar(const Volume& volume, const GridGeometry& grid, const glm::d
     });
 }
 
-Classification classify(const std::vector<glm::vec4>& table, double f) {
+Classification classify(const TransferTable& table, double f) {
     const int n = int(table.size());
     const double x = std::clamp(f, 0.0, 1.0) * double(n - 1);
     const int i0 = std::min(int(std::floor(x)), n - 2);
     const double w = x - double(i0);
-    const glm::dvec4 e = (1.0 - w) * glm::dvec4(table[i0]) + w * glm::dvec4(table[i0 + 1]);
+    const glm::dvec4 e = (1.0 - w) * table[std::size_t(i0)] + w * table[std::size_t(i0) + 1];
     return {glm::dvec3(e), e.a};
 }
 
@@ -184,7 +184,7 @@ void checkVolume(const Volume& volume) {
     KEYLIGHT_CHECK(s.x > 0 && s.y > 0 && s.z > 0, "reference renderer: non-positive spacing");
 }
 
-void checkTable(const std::vector<glm::vec4>& table) {
+void checkTable(const TransferTable& table) {
     KEYLIGHT_CHECK(table.size() >= 2, "reference renderer: transfer table has " +
                                           std::to_string(table.size()) + " entries");
 }

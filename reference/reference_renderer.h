@@ -3,7 +3,9 @@
 // following docs/model.md. It shares nothing with kernels/ or host/ beyond common/.
 #include "common/image.h"
 #include "common/params.h"
+#include "common/transfer_function.h"
 #include "common/volume.h"
+#include "reference/transfer_function.h"
 
 #include <glm/glm.hpp>
 #include <vector>
@@ -19,15 +21,29 @@ struct LightVolume {
     std::vector<glm::dvec3> L; ///< x fastest
 };
 
-/// Builds the light volume by the scattering sweep (M13) or the RDRS10 split (M15).
+/// Builds the light volume by the scattering sweep (M13) or the RDRS10 split (M15), with the
+/// reference's own evaluation of the transfer function at the volume's window
+/// (reference/transfer_function.h).
+LightVolume lightVolume(const Volume& volume, const TransferFunction& tf, const KeyLight& keyLight,
+                        const LightVolumeParams& params, Propagation propagation, int threads = 0);
+/// The same with a table of entries given by hand (tests of the sweep itself).
 LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTable,
+                        const KeyLight& keyLight, const LightVolumeParams& params,
+                        Propagation propagation, int threads = 0);
+LightVolume lightVolume(const Volume& volume, const TransferTable& tfTable,
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads = 0);
 
 /// Renders one frame (M17-M23); threads = 0 uses all hardware threads. params.lightStorage and
 /// shapeStorage are ignored: the reference stays in double precision, the ground truth that the
 /// OpenCL renderer's half and 8-bit storage are measured against (docs/model.md).
+/// The transfer function is evaluated from its control points by the reference itself.
+Image render(const Volume& volume, const TransferFunction& tf, const RenderParams& params,
+             int threads = 0);
+/// The same with a table of entries given by hand (tests of the march itself).
 Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
              const RenderParams& params, int threads = 0);
+Image render(const Volume& volume, const TransferTable& tfTable, const RenderParams& params,
+             int threads = 0);
 
 } // namespace keylight::reference

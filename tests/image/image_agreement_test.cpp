@@ -28,7 +28,7 @@ void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p) {
     for (Mode mode : allModes()) {
         p.mode = mode;
         const Image gpu = renderer.render(p);
-        const Image ref = reference::render(v, renderer.transferTable(), p);
+        const Image ref = reference::render(v, renderer.transferFunction(), p);
         const DiffMetrics m = compareImages(gpu, ref);
         std::printf("%-24s %-7s %s [%s] psnr %7.2f dB  max abs %.3g  mean abs %.3g\n",
                     v.name.c_str(), modeName(mode), p.camera.orthographic ? "ortho" : "persp",

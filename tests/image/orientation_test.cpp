@@ -157,7 +157,6 @@ TEST_CASE("an object stored in an oblique grid renders as in the axis-aligned gr
     }
 
     const TransferFunction tf = smoothRamp();
-    const auto table = tf.table(kTransferTableSize, {0.0, 1.0});
     Renderer renderer(test::testContext(), oblique, tf);
     test::applyTestVariant(renderer);
     Volume unrotated = oblique; // how keylight placed it before: along the nearest axes
@@ -168,12 +167,12 @@ TEST_CASE("an object stored in an oblique grid renders as in the axis-aligned gr
         for (int refine = 0; refine < (light ? 2 : 1); ++refine) {
             RenderParams p = params(mode);
             p.light.scale = refine ? 2.0 : 1.0;
-            const Image truth = reference::render(aligned, table, p);
-            const Image refOblique = reference::render(oblique, table, p);
+            const Image truth = reference::render(aligned, tf, p);
+            const Image refOblique = reference::render(oblique, tf, p);
             const Image clOblique = renderer.render(p);
             const DiffMetrics e1 = compareImages(clOblique, refOblique);
             const DiffMetrics storage = compareImages(clOblique, truth);
-            const DiffMetrics wrong = compareImages(reference::render(unrotated, table, p), truth);
+            const DiffMetrics wrong = compareImages(reference::render(unrotated, tf, p), truth);
             std::printf("%-7s light scale %g [%s]: oblique opencl vs its reference %.2f dB (max "
                         "abs %.3g); oblique opencl vs aligned reference %.2f dB (max abs %.3g); "
                         "unrotated %.2f dB\n",

@@ -78,7 +78,7 @@ std::vector<double> gBound(const Volume& v, Renderer& renderer, const RenderPara
     for (double sign : {-1.0, 1.0}) {
         RenderParams q = p;
         q.c += sign * epsS;
-        const Image shifted = reference::render(v, renderer.transferTable(), q);
+        const Image shifted = reference::render(v, renderer.transferFunction(), q);
         for (std::size_t i = 0; i < bound.size(); ++i)
             bound[i] += std::abs(double(shifted.rgb[i]) - double(ref.rgb[i]));
     }
@@ -94,7 +94,7 @@ void checkStorage(const Volume& v, const TransferFunction& tf, RenderParams p,
     for (Mode mode : {Mode::GI, Mode::GI_O, Mode::GI_L_O, Mode::RDRS10}) {
         p.mode = mode;
         const Cues cues = cuesOf(mode);
-        const Image ref = reference::render(v, renderer.transferTable(), p);
+        const Image ref = reference::render(v, renderer.transferFunction(), p);
         p.lightStorage = p.shapeStorage = Storage::Float;
         const Image floatImage = renderer.render(p);
         std::map<Storage, std::vector<double>> gBounds; // by g storage

@@ -31,7 +31,7 @@ void checkLight(const Volume& v, const TransferFunction& tf, const RenderParams&
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     const auto L = renderer.lightVolume(p);
-    const auto ref = reference::lightVolume(v, renderer.transferTable(), p.keyLight, p.light,
+    const auto ref = reference::lightVolume(v, renderer.transferFunction(), p.keyLight, p.light,
                                             cuesOf(p.mode).rdrs10 ? Propagation::RDRS10
                                                                   : Propagation::Scattering);
     REQUIRE(ref.L.size() == L.size());

@@ -511,7 +511,7 @@ Image renderSmall(const RawVolume& raw) {
     p.camera.azimuthDeg = 35;
     p.camera.elevationDeg = 20;
     const TransferFunction tf = builtinTransferFunction("grey");
-    return reference::render(vol, tf.table(kTransferTableSize, {vol.windowLo, vol.windowHi}), p);
+    return reference::render(vol, tf, p);
 }
 
 } // namespace

@@ -92,7 +92,7 @@ TEST_CASE("the leap over an empty brick lands on the first sample past it", "[sk
                 p.earlyTermination = 0.0;
                 p.keyLight.direction = {1, 0.1, 0.05};
                 const Image a = renderer.render(p);
-                const Image ref = reference::render(v, renderer.transferTable(), p, 1);
+                const Image ref = reference::render(v, renderer.transferFunction(), p, 1);
                 double m = 0.0;
                 for (std::size_t i = 0; i < a.rgb.size(); ++i)
                     m = std::max(m, double(std::abs(a.rgb[i] - ref.rgb[i])));

@@ -266,7 +266,7 @@ TEST_CASE("diagnose one random configuration", "[.random-diagnose]") {
     Renderer r(test::testContext(), c.volume, c.tf);
     test::applyTestVariant(r);
     const Image cl = r.render(c.params);
-    const Image ref = reference::render(c.volume, r.transferTable(), c.params, 1);
+    const Image ref = reference::render(c.volume, r.transferFunction(), c.params, 1);
     int wx = 0, wy = 0;
     double worst = -1;
     for (int y = 0; y < cl.height; ++y)
@@ -283,7 +283,7 @@ TEST_CASE("diagnose one random configuration", "[.random-diagnose]") {
                 }
             }
     auto nudged = [&](const char* what, RenderParams p) {
-        const Image n = reference::render(c.volume, r.transferTable(), p, 1);
+        const Image n = reference::render(c.volume, r.transferFunction(), p, 1);
         std::printf("  %-24s ref %.6f %.6f %.6f\n", what, n.pixel(wx, wy)[0], n.pixel(wx, wy)[1],
                     n.pixel(wx, wy)[2]);
     };
@@ -324,9 +324,9 @@ TEST_CASE("diagnose one random configuration", "[.random-diagnose]") {
     {
         p = c.params;
         p.background = {0, 0, 0};
-        const Image a0 = r.render(p), r0 = reference::render(c.volume, r.transferTable(), p, 1);
+        const Image a0 = r.render(p), r0 = reference::render(c.volume, r.transferFunction(), p, 1);
         p.background = {1, 1, 1};
-        const Image a1 = r.render(p), r1 = reference::render(c.volume, r.transferTable(), p, 1);
+        const Image a1 = r.render(p), r1 = reference::render(c.volume, r.transferFunction(), p, 1);
         std::printf("  final transmittance: cl %.6f ref %.6f; colour without background: cl %.6f "
                     "ref %.6f\n",
                     a1.pixel(wx, wy)[0] - a0.pixel(wx, wy)[0],
@@ -338,9 +338,11 @@ TEST_CASE("diagnose one random configuration", "[.random-diagnose]") {
             p = c.params;
             p.earlyTermination = et;
             p.background = {0, 0, 0};
-            const Image a0 = r.render(p), r0 = reference::render(c.volume, r.transferTable(), p, 1);
+            const Image a0 = r.render(p),
+                        r0 = reference::render(c.volume, r.transferFunction(), p, 1);
             p.background = {1, 1, 1};
-            const Image a1 = r.render(p), r1 = reference::render(c.volume, r.transferTable(), p, 1);
+            const Image a1 = r.render(p),
+                        r1 = reference::render(c.volume, r.transferFunction(), p, 1);
             std::printf("  et %.5f: final T cl %.6f ref %.6f\n", et,
                         a1.pixel(wx, wy)[0] - a0.pixel(wx, wy)[0],
                         r1.pixel(wx, wy)[0] - r0.pixel(wx, wy)[0]);
@@ -364,7 +366,7 @@ TEST_CASE("diagnose the light volume of one random configuration", "[.random-dia
     Renderer r(test::testContext(), c.volume, c.tf);
     test::applyTestVariant(r);
     const auto cl = r.lightVolume(c.params);
-    const auto ref = reference::lightVolume(c.volume, r.transferTable(), c.params.keyLight,
+    const auto ref = reference::lightVolume(c.volume, r.transferFunction(), c.params.keyLight,
                                             c.params.light, test::propagationOf(c.params.mode), 1);
     std::size_t worst = 0;
     double d = -1;

@@ -84,7 +84,7 @@ struct Worst {
 /// Per value of the image (rgb, as Image::rgb): how far the reference moves when the step, the
 /// camera and the early-termination threshold are nudged by about float rounding (1e-6 relative;
 /// 1e-5 degrees for the angles; 1e-4 for the threshold). See the exclusion rule above.
-inline std::vector<double> referenceSpread(const Volume& v, const std::vector<glm::vec4>& table,
+inline std::vector<double> referenceSpread(const Volume& v, const TransferFunction& table,
                                            const RenderParams& p, const Image& ref, int threads) {
     std::vector<RenderParams> nudges;
     for (double f : {1 - 1e-6, 1 + 1e-6}) {
@@ -197,7 +197,7 @@ inline double lightDiff(const std::vector<glm::vec3>& cl, const reference::Light
 inline reference::LightVolume checkLight(Renderer& renderer, const Volume& v, const RenderParams& p,
                                          Worst& worst, const std::string& where) {
     const auto cl = renderer.lightVolume(p);
-    const auto ref = reference::lightVolume(v, renderer.transferTable(), p.keyLight, p.light,
+    const auto ref = reference::lightVolume(v, renderer.transferFunction(), p.keyLight, p.light,
                                             propagationOf(p.mode), 1);
     INFO(where);
     const LightCheck a = checkLightValues(cl, p.keyLight.intensity);
@@ -225,7 +225,7 @@ inline reference::LightVolume checkLight(Renderer& renderer, const Volume& v, co
         for (double sign : {-1.0, 1.0}) {
             KeyLight k = p.keyLight;
             k.direction[axis] += sign * 1e-6 * len;
-            const auto n = reference::lightVolume(v, renderer.transferTable(), k, p.light,
+            const auto n = reference::lightVolume(v, renderer.transferFunction(), k, p.light,
                                                   propagationOf(p.mode), 1);
             if (n.L.size() != ref.L.size())
                 continue; // cannot happen: the grid depends on the data and the scale only
@@ -287,13 +287,13 @@ struct RenderCheck {
 /// over the pixels compared.
 inline RenderCheck checkRender(Renderer& renderer, const Volume& v, const RenderParams& p,
                                Worst& worst, const std::string& where, int threads = 1) {
-    const Image ref = reference::render(v, renderer.transferTable(), p, threads);
+    const Image ref = reference::render(v, renderer.transferFunction(), p, threads);
     const ImageCheck b = checkImageValues(ref);
     const double refScale = std::max(1.0, b.peak);
     // Decided before the OpenCL image exists: the exclusion rule (see the header comment). The
     // bound it compares with uses the reference's own peak.
     const std::vector<double> spread =
-        referenceSpread(v, renderer.transferTable(), p, ref, threads);
+        referenceSpread(v, renderer.transferFunction(), p, ref, threads);
     const Image cl = renderer.render(p);
     INFO(where);
     REQUIRE(cl.width == p.width);

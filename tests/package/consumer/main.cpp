@@ -33,8 +33,7 @@ int main(int argc, char** argv) {
         const keylight::Image image = renderer.render(params);
         keylight::writeImage(dir / "consumer.png", image);
 
-        const keylight::Image truth = keylight::reference::render(
-            volume, tf.table(keylight::kTransferTableSize, {0.0, 1.0}), params);
+        const keylight::Image truth = keylight::reference::render(volume, tf, params);
         const keylight::DiffMetrics m = keylight::compareImages(image, truth);
         std::printf("keylight_consumer: %s against the reference: %s\n",
                     renderer.context().info().deviceName.c_str(),
