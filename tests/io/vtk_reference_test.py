@@ -8,7 +8,9 @@ spaces ParaView's presets leave out (HSV with HSVWrap, repeated x, windows wider
 random functions sampled with vtkPiecewiseFunction / vtkColorTransferFunction.GetTable. Every
 channel of every entry must agree within 1/255.
 
-usage: vtk_reference_test.py PRESETS_JSON TF_TABLE_DUMP WORK_DIR   (exit 77: VTK is not installed)
+usage: vtk_reference_test.py PRESETS_JSON TF_TABLE_DUMP WORK_DIR [reference]
+(exit 77: VTK is not installed). With "reference" the tables are the reference renderer's own
+evaluation (reference/transfer_function.cpp) instead of common/'s shared table.
 """
 import json
 import os
@@ -26,6 +28,7 @@ except ImportError as e:
 
 ENTRIES = 1024
 TOLERANCE = 1.0 / 255.0
+OWN_TOLERANCE = 1e-9  # the reference's double evaluation: VTK's own double arithmetic, reordered
 SPACES = {"RGB": "SetColorSpaceToRGB", "HSV": "SetColorSpaceToHSV", "Lab": "SetColorSpaceToLab",
           "CIELAB": "SetColorSpaceToLab", "Diverging": "SetColorSpaceToDiverging",
           "Step": "SetColorSpaceToStep"}
@@ -84,7 +87,7 @@ def synthetic(rng):
 
 
 def keylight_tables(dump, path):
-    run = subprocess.run([dump, path, str(ENTRIES)], capture_output=True, text=True)
+    run = subprocess.run([dump, path, str(ENTRIES)] + MODE, capture_output=True, text=True)
     if run.returncode != 0:
         print(run.stderr)
         sys.exit(f"FAIL: {dump} {path} exited with {run.returncode}")
@@ -106,7 +109,7 @@ def compare(presets, ours, check_alpha):
             diff = np.column_stack([diff, np.abs(mine[:, 3] - vtk_opacity(preset, lo, hi))])
         d = float(diff.max())
         worst = max(worst, d)
-        if d > TOLERANCE:
+        if d > (OWN_TOLERANCE if MODE else TOLERANCE):
             i, c = np.unravel_index(int(diff.argmax()), diff.shape)
             failures.append(f"{name} ({preset.get('ColorSpace', 'RGB')}): entry {i} channel "
                             f"{'rgba'[c]} differs by {d:.6f} = {d * 255:.2f}/255 "
@@ -114,8 +117,12 @@ def compare(presets, ours, check_alpha):
     return worst, failures
 
 
+MODE = []
+
+
 def main():
     presets_path, dump, work = sys.argv[1:4]
+    MODE[:] = sys.argv[4:5]
     os.makedirs(work, exist_ok=True)
     with open(presets_path) as f:
         presets = [p for p in json.load(f) if "RGBPoints" in p]

@@ -5,3 +5,5 @@ keylight_add_test(NAME reference_raycast LABELS unit SOURCES raycast_test.cpp LI
 keylight_add_test(NAME reference_light_blur LABELS unit SOURCES light_blur_test.cpp
   LIBS keylight_reference)
 keylight_add_test(NAME reference_sizing LABELS unit SOURCES sizing_test.cpp LIBS keylight_reference)
+keylight_add_test(NAME reference_transfer_function LABELS unit SOURCES transfer_function_test.cpp
+  LIBS keylight_reference)
