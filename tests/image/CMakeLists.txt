@@ -17,7 +17,7 @@ target_compile_definitions(image_tests PRIVATE
 add_dependencies(image_tests keylight)
 foreach(method loopvec cbs)
   foreach(group shape-agreement light-agreement scene-agreement golden batch storage-agreement
-          storage-agreement-half-g orientation-agreement)
+          storage-agreement-half-g)
     keylight_add_test(NAME image_${group}_${method} TARGET image_tests LABELS image
       ARGS "[${group}]" ENV "POCL_WORK_GROUP_METHOD=${method}")
   endforeach()
@@ -26,6 +26,10 @@ foreach(method loopvec cbs)
       ARGS "[dataset-agreement]" ENV "POCL_WORK_GROUP_METHOD=${method};KEYLIGHT_TEST_DATASET=${dataset}")
   endforeach()
 endforeach()
+# Oblique orientation (issue 17): only the host's camera and light setup differ, so one
+# work-group method is enough.
+keylight_add_test(NAME image_orientation-agreement TARGET image_tests LABELS image
+  ARGS "[orientation-agreement]")
 # Every kernel variant the product runs on this machine meets the reference and the goldens, not
 # only the default one (lane kernels, buffers, skipping) above: the one-ray and one-cell kernels
 # that GPUs run (--no-lanes), skipping off (--no-skip), image sampling (hardware-style filtering in
