@@ -47,7 +47,8 @@ TransferFunction randomFunction(std::mt19937_64& rng, int n) {
     for (double& x : ox)
         x = lo + span * std::round(u(rng) * 1000.0) / 1000.0;
     std::sort(ox.begin(), ox.end());
-    const double mids[] = {0.5, 0.0, 1.0, 0.3}, sharps[] = {0.0, 1.0, 0.995, 0.005, 0.015, 0.985, 0.4};
+    const double mids[] = {0.5, 0.0, 1.0, 0.3},
+                 sharps[] = {0.0, 1.0, 0.995, 0.005, 0.015, 0.985, 0.4};
     for (double x : ox)
         tf.opacity.push_back({x, u(rng), mids[rng() % 4], sharps[rng() % 7]});
     return tf;
