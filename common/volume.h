@@ -38,6 +38,10 @@ struct RawVolume {
     /// World position of the centre of voxel (0, 0, 0) after the reader reordered the voxels so
     /// that index axis k runs along +world axis k (docs/model.md "World space").
     glm::dvec3 origin{0.0};
+    /// World direction (unit) of index axes x, y, z, as columns: identity unless the file's
+    /// directions are oblique, then the rotation left after the reorder (docs/model.md "World
+    /// space and orientation"). world(voxel i) = origin + orientation * (i * spacing).
+    glm::dmat3 orientation{1.0};
     /// The world frame: "LPS" (MetaImage; NRRD LPS, RAS or LAS converted), NRRD's own
     /// "scanner-xyz", "3d-right-handed", "3d-left-handed", or "unnamed"/"space dimension 3";
     /// empty when the header gave no orientation (raw files, NRRD with spacings only).
@@ -59,6 +63,11 @@ struct Volume {
     double windowHi = 1.0;       ///< raw value that maps to f = 1
     bool windowFromData = false; ///< the window is the data's own min..max (M2, not a --window)
     std::string name;
+    /// Index-to-world rotation (RawVolume::orientation): both renderers turn the world-space
+    /// camera and lights into the box's own frame with its transpose (docs/model.md "World space").
+    glm::dmat3 orientation{1.0};
+    glm::dvec3 origin{0.0}; ///< world centre of voxel (0, 0, 0) (RawVolume::origin)
+    std::string space;      ///< world frame name (RawVolume::space); empty: none given
 
     std::size_t voxelCount() const {
         return std::size_t(dims.x) * std::size_t(dims.y) * std::size_t(dims.z);
@@ -81,6 +90,16 @@ struct Volume {
 /// NaN/Inf voxel.
 inline constexpr int kFewValues = 16;
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
+
+/// The world-space bounding box [lo, hi] of the volume's box (voxel faces, not centres): origin
+/// and orientation applied, so an oblique volume gives the box around its rotated box.
+struct WorldBox {
+    glm::dvec3 lo, hi;
+};
+WorldBox worldBox(const Volume& volume);
+/// Largest angle in degrees between an index axis and the world axis of the same number (0 for a
+/// volume whose directions lie along the world axes).
+double obliqueDegrees(const Volume& volume);
 
 /// A volume made in memory from a function, for tests and the built-in scene.
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name);

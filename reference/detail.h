@@ -3,6 +3,7 @@
 // one paragraph of docs/model.md; everything is double precision.
 #include "common/params.h"
 #include "common/volume.h"
+#include "reference/transfer_function.h"
 
 #include <cmath>
 #include <cstddef>
@@ -60,12 +61,16 @@ struct Classification {
     glm::dvec3 color;
     double alpha;
 };
-Classification classify(const std::vector<glm::vec4>& table, double f);
+Classification classify(const TransferTable& table, double f);
 
 /// log1p(-alpha) with alpha clamped to [0, 1 - 1e-7] (M5): the log transmittance of one Delta0.
 double logTransmittancePerReferenceStep(double alpha);
 /// alpha' for a path of lengthRatio = Delta / Delta0 (M5).
 double correctedOpacity(double alpha, double lengthRatio);
+
+/// A world-space vector (camera, light direction, fill position) in the box's own frame, in
+/// which index axis k is +k: the inverse (transpose) of the volume's index-to-world rotation.
+glm::dvec3 toBoxFrame(const Volume& volume, const glm::dvec3& world);
 
 /// The orbit camera of M22, built once per frame.
 struct ViewFrame {
@@ -98,6 +103,6 @@ void parallelFor(int count, int threads, const std::function<void(int)>& body);
 /// Throws unless the volume's dims, spacing and voxel count are consistent.
 void checkVolume(const Volume& volume);
 /// Throws unless the table has at least 2 entries.
-void checkTable(const std::vector<glm::vec4>& table);
+void checkTable(const TransferTable& table);
 
 } // namespace keylight::reference::detail

@@ -17,7 +17,7 @@ using detail::GridGeometry;
 // What every ray of a frame reads; the cue volumes are empty when the mode does not use them.
 struct Scene {
     const Volume& volume;
-    const std::vector<glm::vec4>& table;
+    const TransferTable& table;
     const RenderParams& params;
     Cues cues;
     GridGeometry data;
@@ -115,8 +115,19 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
 
 } // namespace
 
+Image render(const Volume& volume, const TransferFunction& tf, const RenderParams& params,
+             int threads) {
+    detail::checkVolume(volume);
+    return render(volume, transferTable(tf, volume), params, threads);
+}
+
 Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
              const RenderParams& params, int threads) {
+    return render(volume, fromSharedTable(tfTable), params, threads);
+}
+
+Image render(const Volume& volume, const TransferTable& tfTable, const RenderParams& params,
+             int threads) {
     detail::checkVolume(volume);
     detail::checkTable(tfTable);
     KEYLIGHT_CHECK(params.width > 0 && params.height > 0, "reference render: image size " +
@@ -126,15 +137,17 @@ Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
                    "reference render: stepScale " + std::to_string(params.stepScale));
 
     const Cues cues = cuesOf(params.mode);
-    Scene scene{volume,
-                tfTable,
-                params,
-                cues,
-                detail::dataGrid(volume),
-                detail::lightGrid(volume, params.light.scale),
-                {},
-                {},
-                unitDirection(params.keyLight.direction).value_or(glm::dvec3(0, 0, -1))};
+    Scene scene{
+        volume,
+        tfTable,
+        params,
+        cues,
+        detail::dataGrid(volume),
+        detail::lightGrid(volume, params.light.scale),
+        {},
+        {},
+        detail::toBoxFrame(
+            volume, unitDirection(params.keyLight.direction).value_or(glm::dvec3(0, 0, -1)))};
     // A cue the mode does not use is neither computed nor sampled (METHOD "what is recomputed").
     if (cues.lightVolume)
         scene.lightVolume =
@@ -143,8 +156,12 @@ Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,
     if (cues.object)
         scene.shape = shapeVolume(volume);
 
-    const detail::ViewFrame frame = detail::viewFrame(params.camera, volume.extent());
-    const glm::dvec3 fillPosition = params.fill.position.value_or(frame.eye);
+    // The camera and the fill light are world space; the march is in the box's frame.
+    detail::ViewFrame frame = detail::viewFrame(params.camera, volume.extent());
+    const glm::dvec3 fillPosition =
+        detail::toBoxFrame(volume, params.fill.position.value_or(frame.eye));
+    for (glm::dvec3* v : {&frame.eye, &frame.forward, &frame.right, &frame.up})
+        *v = detail::toBoxFrame(volume, *v);
 
     Image image(params.width, params.height);
     detail::parallelFor(params.height, threads, [&](int j) {

@@ -6,7 +6,8 @@ add_executable(image_tests
   image_agreement_test.cpp
   golden_test.cpp
   batch_test.cpp
-  storage_agreement_test.cpp)
+  storage_agreement_test.cpp
+  orientation_test.cpp)
 target_link_libraries(image_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_compare keylight_flags)
 target_compile_definitions(image_tests PRIVATE
@@ -25,6 +26,10 @@ foreach(method loopvec cbs)
       ARGS "[dataset-agreement]" ENV "POCL_WORK_GROUP_METHOD=${method};KEYLIGHT_TEST_DATASET=${dataset}")
   endforeach()
 endforeach()
+# Oblique orientation (issue 17): only the host's camera and light setup differ, so one
+# work-group method is enough.
+keylight_add_test(NAME image_orientation-agreement TARGET image_tests LABELS image
+  ARGS "[orientation-agreement]")
 # Every kernel variant the product runs on this machine meets the reference and the goldens, not
 # only the default one (lane kernels, buffers, skipping) above: the one-ray and one-cell kernels
 # that GPUs run (--no-lanes), skipping off (--no-skip), image sampling (hardware-style filtering in
