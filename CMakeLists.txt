@@ -20,6 +20,26 @@ find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
+# Distributed rendering (`keylight render --distributed`, host/distributed.*): MPI and IceT.
+# AUTO builds it when both are found, ON requires them, OFF leaves it out.
+set(KEYLIGHT_DISTRIBUTED AUTO CACHE STRING "MPI + IceT distributed rendering: AUTO, ON or OFF")
+set_property(CACHE KEYLIGHT_DISTRIBUTED PROPERTY STRINGS AUTO ON OFF)
+set(KEYLIGHT_HAVE_DISTRIBUTED OFF)
+if(NOT KEYLIGHT_DISTRIBUTED STREQUAL "OFF")
+  list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+  set(MPI_CXX_SKIP_MPICXX ON) # the C API only, from C++
+  find_package(MPI COMPONENTS CXX QUIET)
+  find_package(IceT QUIET)
+  if(MPI_CXX_FOUND AND IceT_FOUND)
+    set(KEYLIGHT_HAVE_DISTRIBUTED ON)
+    message(STATUS "keylight: distributed rendering on (MPI ${MPI_CXX_VERSION}, IceT in ${IceT_INCLUDE_DIR})")
+  elseif(KEYLIGHT_DISTRIBUTED STREQUAL "ON")
+    message(FATAL_ERROR "KEYLIGHT_DISTRIBUTED=ON needs MPI (libopenmpi-dev) and IceT (paraview-dev, paraview); found MPI: ${MPI_CXX_FOUND}, IceT: ${IceT_FOUND}")
+  else()
+    message(STATUS "keylight: distributed rendering off (needs libopenmpi-dev and paraview-dev)")
+  endif()
+endif()
+
 # Flags travel in INTERFACE targets, linked where needed.
 add_library(keylight_warnings INTERFACE)
 target_compile_options(keylight_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)

@@ -12,6 +12,7 @@ target_link_libraries(keylight_cli
 add_executable(keylight
   main.cpp
   cmd_render.cpp
+  cmd_render_distributed.cpp
   cmd_devices.cpp
   cmd_diff.cpp
   cmd_bench.cpp
@@ -25,4 +26,9 @@ target_link_libraries(keylight PRIVATE keylight_cli keylight_host keylight_refer
 if(TARGET keylight_viewer)
   target_link_libraries(keylight PRIVATE keylight_viewer)
   target_compile_definitions(keylight PRIVATE KEYLIGHT_HAVE_VIEWER=1)
+endif()
+# `keylight render --distributed` links the optional MPI + IceT part when host/ built it.
+if(TARGET keylight_distributed)
+  target_link_libraries(keylight PRIVATE keylight_distributed)
+  target_compile_definitions(keylight PRIVATE KEYLIGHT_HAVE_DISTRIBUTED=1)
 endif()

@@ -1,5 +1,6 @@
 #include "app/cli_common.h"
 #include "app/commands.h"
+#include "app/render_distributed.h"
 #include "app/render_flags.h"
 #include "common/error.h"
 #include "common/image.h"
@@ -45,6 +46,7 @@ struct RenderOptions : ParamFlags {
     bool profile = false;
     bool noSkip = false;
     bool noLanes = false;
+    bool distributed = false;
     bool quiet = false;
     int turntable = 0;
     std::string lights;
@@ -206,6 +208,26 @@ void runRender(const RenderOptions& given) {
                 throw InputError("output '" + name.string() +
                                  "' is the input volume; refusing to overwrite it");
         }
+    if (o.distributed) { // every rank of `mpirun ... --distributed` gets here (host/distributed.h)
+        if (o.backend != "opencl" || count != 1)
+            throw InputError("--distributed renders one frame with the OpenCL backend (no "
+                             "--backend reference, --turntable or --lights)");
+        DistributedJob job;
+        job.volume = o.volume;
+        job.sceneSize = o.sceneSize;
+        job.layout = parseRawLayout(o.dims, o.type, o.spacing, o.bigEndian);
+        job.window = parseWindow("--window", o.window);
+        job.tf = chooseTransferFunction(o.tf, o.tfName, o.volume);
+        job.params = params;
+        job.output = o.output;
+        job.floatOutput = o.floatOutput;
+        job.device = o.deviceFlags.device;
+        job.lanes = !o.noLanes;
+        job.quiet = o.quiet;
+        job.profile = o.profile;
+        runDistributed(job);
+        return;
+    }
     // Reading, decompressing, normalizing, the shape pre-pass and the light sweep report here.
     ConsoleProgress progress(progressStyleFor(stderr, o.quiet));
     const ProgressScope progressScope(&progress);
@@ -353,6 +375,9 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_flag("--no-lanes", o->noLanes,
                   "Light sweep and ray cast with one cell or ray per work-item instead of eight "
                   "lanes (CPU devices; for comparisons)");
+    cmd->add_flag("--distributed", o->distributed,
+                  "Render on the ranks of mpirun (MPI + IceT): each reads and renders a slab of "
+                  "the volume along z, rank 0 writes the image");
     o->deviceFlags.add(*cmd);
     o->cmd = cmd;
     cmd->callback([o] { runRender(*o); });

@@ -15,3 +15,11 @@ target_compile_definitions(keylight_host PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
 target_link_libraries(keylight_host
   PUBLIC keylight_common OpenCL::OpenCL
   PRIVATE keylight_flags keylight_kernels)
+
+# Distributed rendering (MPI + IceT; optional, KEYLIGHT_DISTRIBUTED in the top CMakeLists.txt).
+if(KEYLIGHT_HAVE_DISTRIBUTED)
+  add_library(keylight_distributed STATIC distributed.cpp distributed.h)
+  target_link_libraries(keylight_distributed
+    PUBLIC keylight_host MPI::MPI_CXX IceT::IceT
+    PRIVATE keylight_flags keylight_kernels)
+endif()

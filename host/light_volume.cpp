@@ -150,6 +150,7 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
         options += " -DKL_SKIP_EMPTY";
     const std::string file = "light_sweep.cl";
     entry_ = ctx.programs().kernel(file, "light_entry", options);
+    entryRing_ = ctx.programs().kernel(file, "light_entry_ring", options);
     transmit_ = ctx.programs().kernel(file, "light_transmit", options);
     gather_ = ctx.programs().kernel(file, "light_gather", options);
     step_ = ctx.programs().kernel(file, "light_step", options);
@@ -174,7 +175,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                                     const cl::Buffer& transfer, glm::vec2 clear,
                                     const cl::Buffer& occupancy, glm::ivec3 bricks,
                                     const cl::Buffer& ring, const cl::Buffer& product,
-                                    const cl::Buffer& light) {
+                                    const cl::Buffer& light, const SweepBoundary& boundary) {
     LightParams p = plan.params;
     p.mix.s[2] = accumulate ? 1.0f : 0.0f;
     p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
@@ -217,12 +218,27 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         ctx_.enqueue("light_flush", flush_, cells, local);
     };
     p.slice.s[2] = plan.firstSlice;
+    cl::Kernel& entry = boundary.entry ? entryRing_ : entry_;
+    if (boundary.entry) { // the entry slice handed over by a distributed sweep's upstream rank
+        const std::size_t plane = std::size_t(mu) * mv, stride = plane + kSlicePadding;
+        if (boundary.entry->size() != 4 * plane)
+            throw Error("light_sweep: the entry slice has the wrong size");
+        withClErrors("writing the light entry slice", [&] {
+            for (int c = 0; c < 4; ++c)
+                ctx_.queue().enqueueWriteBuffer(ring, CL_TRUE, c * stride * sizeof(float),
+                                                plane * sizeof(float),
+                                                boundary.entry->data() + c * plane);
+        });
+        ctx_.countUpload(4 * plane * sizeof(float));
+    }
     withClErrors("light_entry arguments", [&] {
-        entry_.setArg(0, ring);
-        entry_.setArg(1, light);
-        entry_.setArg(2, p);
+        entry.setArg(0, ring);
+        entry.setArg(1, light);
+        entry.setArg(2, p);
     });
-    ctx_.enqueue("light_entry", entry_, cells, local);
+    ctx_.enqueue(boundary.entry ? "light_entry_ring" : "light_entry", entry, cells, local);
+    if (boundary.afterSlice)
+        boundary.afterSlice(0, ring, 0);
     // With lanes (CPU devices) one light_step per slice; else light_transmit and light_gather.
     const bool fused = lanes_ > 1;
     const int strips = (mv + kStepRows - 1) / kStepRows;
@@ -259,6 +275,8 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                 step_.setArg(7, p);
             });
             ctx_.enqueue("light_step", step_, cl::NDRange(strips), cl::NDRange(1));
+            if (boundary.afterSlice)
+                boundary.afterSlice(s, ring, s % slots);
             continue;
         }
         withClErrors("light_transmit arguments", [&] {
@@ -274,6 +292,8 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             gather_.setArg(3, p);
         });
         ctx_.enqueue("light_gather", gather_, cells, local);
+        if (boundary.afterSlice)
+            boundary.afterSlice(s, ring, s % slots);
     }
     if (!direct)
         flush(count - 1);

@@ -4,6 +4,7 @@
 #include "host/device.h"
 #include "kernels/shared_types.clh"
 
+#include <functional>
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -40,6 +41,18 @@ glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 /// [y, N - 1] (N if alpha(N - 1) > 0). A tap whose scalar lies there has tau = 1 exactly.
 glm::vec2 clearEnds(const std::vector<glm::vec4>& table);
 
+/// What a distributed sweep (host/distributed.*) changes in LightPropagationKernels::sweep: the
+/// light entering the first slice instead of I, and a call after each slice. A ring slot is four
+/// planes (r, g, b, d) of m_u * m_v floats, each plane followed by kSlicePadding floats.
+struct SweepBoundary {
+    /// The entry slice's (S, d) in that planar layout, 4 * m_u * m_v floats without the padding;
+    /// null: I and d = 1 (light_entry).
+    const std::vector<float>* entry = nullptr;
+    /// Called after slice `step` (0: the entry slice) has been enqueued, with the ring slot that
+    /// holds it; it may read the slot and overwrite rows of it before the next slice reads them.
+    std::function<void(int step, const cl::Buffer& ring, int slot)> afterSlice;
+};
+
 class LightPropagationKernels {
 public:
     /// lanes: cells per work-item (KL_LANES of kernels/light_sweep.cl): 1 on GPUs and with
@@ -68,7 +81,8 @@ public:
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
                const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
-               const cl::Buffer& product, const cl::Buffer& light);
+               const cl::Buffer& product, const cl::Buffer& light,
+               const SweepBoundary& boundary = {});
     /// The data buffer with y fastest, then z, then x (`out`: the same number of floats), which
     /// sweeps along x read at light scale 1.
     void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out);
@@ -76,7 +90,7 @@ public:
 private:
     ClContext& ctx_;
     int lanes_;
-    cl::Kernel entry_, transmit_, gather_, step_, flush_, transpose_;
+    cl::Kernel entry_, entryRing_, transmit_, gather_, step_, flush_, transpose_;
     cl::Buffer scratch_; ///< light_step's product rows, one block per strip
     std::size_t scratchBytes_ = 0;
 };

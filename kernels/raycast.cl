@@ -7,6 +7,10 @@
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
 //   decoded with p.lightDecode and p.shapeDecode).
+//   KL_PART (host/distributed.*): a rank's part of a distributed render: the box is the whole
+//   volume's (p.halfExtent), the grids are the rank's slab plus ghost layers starting at global
+//   voxel z = p.part.z, only samples with global u_z in [p.part.x, p.part.y) count, and the pixel
+//   is premultiplied (rgb, 1 - T) for IceT's blend (the host sets background 0, no termination).
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "storage.clh"
@@ -124,12 +128,30 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
     }
     const float3 brickSize = (float)p.bricks.w * p.spacing.xyz;
 #endif
+#ifdef KL_PART
+    if (fabs(dir.z) > 1e-12f) { // only the t range that crosses this part's slab, one step wider
+        const float za = p.part.x * p.spacing.z - p.halfExtent.z;
+        const float zb = p.part.y * p.spacing.z - p.halfExtent.z;
+        const float sa = (za - origin.z) * inv.z, sb = (zb - origin.z) * inv.z;
+        i = max(i, (int)ceil((fmin(sa, sb) - t0) / step - 0.5f) - 1);
+        tEnd = fmin(tEnd, fmax(sa, sb) + step);
+    }
+#endif
     for (;; ++i) {
         const float t = t0 + ((float)i + 0.5f) * step;
         if (!(t < tEnd))
             break;
         const float3 pos = origin + t * dir;
+#ifdef KL_PART
+        // Ownership on the global coordinate, the same float in every rank: each sample counts in
+        // exactly one part. u - an integer is exact, so the weights are the global ones.
+        const float3 ug = (pos + p.halfExtent.xyz) * p.invSpacing.xyz;
+        if (!(ug.z >= p.part.x && ug.z < p.part.y))
+            continue;
+        const float3 u = ug - (float3)(0.0f, 0.0f, p.part.z);
+#else
         const float3 u = (pos + p.halfExtent.xyz) * p.invSpacing.xyz;
+#endif
 #ifdef KL_SKIP_EMPTY
         const int3 b = kl_brick_of(p.bricks, u);
         if (!kl_brick_visible(occupancy, p.bricks, b)) {
@@ -162,5 +184,9 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
             break;
     }
     const float3 pixel = acc + transmittance * p.background.xyz;
+#ifdef KL_PART
+    image[(size_t)py * (size_t)p.image.x + (size_t)px] = (float4)(pixel, 1.0f - transmittance);
+#else
     image[(size_t)py * (size_t)p.image.x + (size_t)px] = (float4)(pixel, 1.0f);
+#endif
 }
