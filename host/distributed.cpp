@@ -139,9 +139,10 @@ RawVolume readRawSlices(const std::string& path, const RawLayout& layout, int lo
 
 // The global window of docs/model.md "Data values and windows" from every rank's own slices
 // (collective): min..max, or for uint8 /255 unless it holds 2..kFewValues distinct values.
-glm::dvec2 globalWindow(const RawVolume& part, std::size_t ownFirst, std::size_t ownCount,
-                        std::string& error, bool& fromData) {
-    if (part.type == VoxelType::UInt8) {
+glm::dvec2 globalWindow(VoxelType type, const RawVolume& part, std::size_t ownFirst,
+                        std::size_t ownCount, std::string& error, bool& fromData) {
+    // `type` is the layout's: a rank whose read failed holds no part but takes the same branch.
+    if (type == VoxelType::UInt8) {
         unsigned char seen[256] = {0}, all[256] = {0};
         if (error.empty())
             for (std::size_t i = ownFirst; i < ownFirst + ownCount; ++i)
@@ -253,7 +254,7 @@ Part readPart(const World& w, const DistributedJob& job) {
     if (job.window)
         window = *job.window;
     else
-        window = globalWindow(raw, first, count, part.error, fromData);
+        window = globalWindow(job.layout->type, raw, first, count, part.error, fromData);
     try {
         if (part.error.empty()) {
             part.volume = normalize(raw, window);

@@ -20,6 +20,8 @@ packages=(
   python3-pytest python3-matplotlib               # its tests; docs/examples/turntable.py
   python3-vtk9                                    # io_tf_vtk_reference: VTK's own colour maps (52 MB)
   python3                                         # scripts/mutate (standard library only)
+  openmpi-bin libopenmpi-dev                      # render --distributed (optional: built if present)
+  paraview-dev                                    # its IceT 2.2 headers (libraries: paraview, a dependency)
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -34,7 +36,7 @@ fi
 
 build_dir=${KEYLIGHT_BUILD_DIR:-build}
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${KEYLIGHT_BUILD_TYPE:-Release}" \
-  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer;bundle;python;package" \
+  -DKEYLIGHT_TEST_DIRS="io;compare;reference;kernel;image;cli;stress;viewer;bundle;python;package;distributed" \
   -DPython_EXECUTABLE="$(command -v -p python3 || true)" \
   ${KEYLIGHT_EXTRA_CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$(nproc)"

@@ -26,7 +26,7 @@ function(keylight_add_test)
     ENVIRONMENT "${T_ENV}")
 endfunction()
 
-set(KEYLIGHT_TEST_DIRS io compare reference kernel image cli stress viewer bundle python package CACHE STRING "Test folders to build")
+set(KEYLIGHT_TEST_DIRS io compare reference kernel image cli stress viewer bundle python package distributed CACHE STRING "Test folders to build")
 foreach(dir IN LISTS KEYLIGHT_TEST_DIRS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

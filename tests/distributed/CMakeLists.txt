@@ -1,0 +1,47 @@
+# `mpirun -np N keylight render --distributed` against the single-process render (issue 14,
+# host/distributed.h): label `distributed`. Every entry runs (and skips with 77 and the reason)
+# in a build without MPI and IceT. Volumes are generated per run (make_volume.py): 61 x 53 x 67
+# uint16 with spacing 1, 0.8, 1.3, which 2, 3 and 4 ranks do not divide.
+if(KEYLIGHT_HAVE_DISTRIBUTED)
+  set(built ON)
+else()
+  set(built OFF)
+endif()
+set(script ${CMAKE_CURRENT_SOURCE_DIR}/distributed_test.sh)
+# keylight_distributed_test(NAME NP VOLUME [flags...])
+function(keylight_distributed_test name np volume)
+  set(test distributed_${name}_np${np})
+  add_test(NAME ${test} COMMAND bash ${script} $<TARGET_FILE:keylight> ${built} ${name} ${np}
+    ${volume} ${ARGN})
+  # PROCESSORS 2: one mpirun at a time on a 2-core machine (ctest -j2).
+  set_tests_properties(${test} PROPERTIES LABELS distributed SKIP_RETURN_CODE 77 PROCESSORS 2
+    TIMEOUT 180)
+endfunction()
+
+# The light along z, the split axis (the pipeline), one sweep: every rank count 1..4.
+foreach(np 1 2 3 4)
+  keylight_distributed_test(along-z ${np} raw --light 0.1,0.05,-1 --axis-blend off)
+endforeach()
+# Upwards, RDRS10 (the direct factor crosses too), camera below the volume (reversed order).
+keylight_distributed_test(rdrs10-up 3 raw --mode RDRS10 --light 0.2,0,1 --camera 30,-35,3.5)
+# Perpendicular to the split: the per-slice row exchange (x: u = y; y: u = x).
+keylight_distributed_test(across-x 2 raw --mode GI --light 1,0.3,0.2 --axis-blend off)
+keylight_distributed_test(across-y 4 raw --mode GI+L --light 0.1,-1,0.4 --axis-blend off)
+# Axis blending: three sweeps near the corner diagonal; x and z near their edge diagonal.
+keylight_distributed_test(corner-blend 3 raw --mode GI+L+O --light -1,-1,-1)
+keylight_distributed_test(edge-blend 2 raw --mode GI+O --light 1,0.1,0.9)
+# A header format (gzip NRRD: decoded whole, the slab kept), orthographic from the side.
+keylight_distributed_test(nrrd-ortho 4 nrrd --ortho --camera 60,0,3 --light 0.7,0.7,-0.3)
+# The eye inside the volume's z range (composite order from the eye's slab outwards).
+keylight_distributed_test(eye-inside 3 raw --camera 10,2,1.6 --fov 50)
+# The built-in scene (generated on every rank, cropped), another up axis.
+keylight_distributed_test(scene 2 scene --up +y --light 0,-1,-0.5)
+
+# Failures: the last rank's slices missing from the file (only it fails: one message, every
+# rank ends, no hang, no image); too many ranks for the slices (all fail: still one message);
+# --distributed without mpirun (exit 1 with the reason).
+keylight_distributed_test(fail-cut 3 cut)
+set_tests_properties(distributed_fail-cut_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 2 of 3: .*bytes")
+keylight_distributed_test(fail-ranks 3 tiny)
+set_tests_properties(distributed_fail-ranks_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 3: .*at least 4")
+keylight_distributed_test(fail-no-launcher 1 raw)

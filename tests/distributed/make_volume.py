@@ -1,0 +1,26 @@
+"""Writes the distributed tests' volumes into a folder: a 61 x 53 x 67 uint16 field (sizes that 2, 3
+and 4 ranks do not divide) with soft blobs, a hollow shell and a thin dense plate, as a headerless
+raw file and as a gzip NRRD; and the raw file cut short (the last rank's slices missing)."""
+import gzip
+import sys
+from pathlib import Path
+
+import numpy as np
+
+out = Path(sys.argv[1])
+out.mkdir(parents=True, exist_ok=True)
+nx, ny, nz = 61, 53, 67
+z, y, x = np.meshgrid(np.linspace(-1, 1, nz), np.linspace(-1, 1, ny), np.linspace(-1, 1, nx),
+                      indexing="ij")
+f = np.zeros((nz, ny, nx))
+for cx, cy, cz, r in [(0.3, -0.2, 0.1, 0.35), (-0.4, 0.3, -0.3, 0.3), (0.0, 0.4, 0.5, 0.25)]:
+    f += np.exp(-((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2) / r ** 2)
+shell = np.abs(np.sqrt(x ** 2 + y ** 2 + z ** 2) - 0.75) < 0.06
+f = np.where(shell, 1.6, f)
+f = np.where((np.abs(z + 0.05) < 0.04) & (np.abs(x) < 0.5), 2.0, f)  # a thin plate casting shadows
+v = np.round(f / f.max() * 60000).astype("<u2")
+v.tofile(out / "field.raw")
+(out / "field_cut.raw").write_bytes(v.tobytes()[: v.nbytes - 10 * nx * ny * 2])
+header = (f"NRRD0004\ntype: uint16\ndimension: 3\nsizes: {nx} {ny} {nz}\n"
+          "spacings: 1 0.8 1.3\nendian: little\nencoding: gzip\n\n")
+(out / "field.nrrd").write_bytes(header.encode() + gzip.compress(v.tobytes()))
