@@ -47,6 +47,7 @@ struct RenderOptions : ParamFlags {
     bool noSkip = false;
     bool noLanes = false;
     bool distributed = false;
+    std::string split = "auto";
     bool quiet = false;
     int turntable = 0;
     std::string lights;
@@ -222,6 +223,7 @@ void runRender(const RenderOptions& given) {
         job.output = o.output;
         job.floatOutput = o.floatOutput;
         job.device = o.deviceFlags.device;
+        job.splitAxis = o.split == "x" ? 0 : o.split == "y" ? 1 : o.split == "z" ? 2 : -1;
         job.lanes = !o.noLanes;
         job.quiet = o.quiet;
         job.profile = o.profile;
@@ -377,7 +379,12 @@ void addRenderCommand(CLI::App& app) {
                   "lanes (CPU devices; for comparisons)");
     cmd->add_flag("--distributed", o->distributed,
                   "Render on the ranks of mpirun (MPI + IceT): each reads and renders a slab of "
-                  "the volume along z, rank 0 writes the image");
+                  "the volume (--split), rank 0 writes the image");
+    cmd->add_option("--split", o->split,
+                    "--distributed: the axis the volume is cut along (auto: the one the key light "
+                    "crosses least, so its main sweep runs on every rank at once)")
+        ->check(CLI::IsMember({"auto", "x", "y", "z"}))
+        ->capture_default_str();
     o->deviceFlags.add(*cmd);
     o->cmd = cmd;
     cmd->callback([o] { runRender(*o); });

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <mpi.h>
@@ -67,7 +68,8 @@ namespace {
 
 // Times (seconds) and bytes of one rank, gathered to rank 0 for --profile.
 struct RankStats {
-    double read = 0, shape = 0, light = 0, lightIdle = 0, raycast = 0, composite = 0, total = 0;
+    double setup = 0, shape = 0, light = 0, lightIdle = 0, raycast = 0, rayWait = 0, composite = 0,
+           total = 0;
     double deviceBytes = 0, hostBytes = 0, peakRss = 0, slices = 0;
 };
 constexpr int kStatCount = sizeof(RankStats) / sizeof(double);
@@ -101,11 +103,37 @@ bool hostBigEndian() {
     return *reinterpret_cast<const std::uint8_t*>(&one) == 0;
 }
 
-// Slices [lo, hi) of a headerless raw file, and nothing else of it.
-RawVolume readRawSlices(const std::string& path, const RawLayout& layout, int lo, int hi) {
+// v with components `axis` and z swapped (its own inverse): the frame the ranks work in, whose z
+// is the split axis.
+template <class V> V swapAxis(V v, int axis) {
+    std::swap(v[axis], v[2]);
+    return v;
+}
+
+// The voxels of a box of dims n (x fastest, `size` bytes each) with axes `axis` and z swapped.
+std::vector<std::uint8_t> swapVoxels(std::vector<std::uint8_t>&& src, glm::ivec3 n, int axis,
+                                     std::size_t size) {
+    if (axis == 2)
+        return std::move(src);
+    const glm::ivec3 m = swapAxis(n, axis);
+    std::vector<std::uint8_t> out(src.size());
+    for (int z = 0; z < m.z; ++z)
+        for (int y = 0; y < m.y; ++y)
+            for (int x = 0; x < m.x; ++x) {
+                const glm::ivec3 o = swapAxis(glm::ivec3(x, y, z), axis);
+                std::memcpy(&out[((std::size_t(z) * m.y + y) * m.x + x) * size],
+                            &src[((std::size_t(o.z) * n.y + o.y) * n.x + o.x) * size], size);
+            }
+    return out;
+}
+
+// Slices [lo, hi) along `axis` of a headerless raw file, and nothing else of it, in the frame
+// with `axis` and z swapped.
+RawVolume readRawPart(const std::string& path, const RawLayout& layout, int axis, int lo, int hi) {
     const std::uint64_t vs = voxelSize(layout.type);
-    const std::uint64_t slice = std::uint64_t(layout.dims.x) * std::uint64_t(layout.dims.y) * vs;
-    const std::uint64_t total = slice * std::uint64_t(layout.dims.z);
+    const glm::ivec3 n = layout.dims;
+    const std::uint64_t slice = std::uint64_t(n.x) * std::uint64_t(n.y) * vs;
+    const std::uint64_t total = slice * std::uint64_t(n.z);
     std::error_code ec;
     const std::uint64_t size = std::filesystem::file_size(path, ec);
     if (ec)
@@ -113,27 +141,47 @@ RawVolume readRawSlices(const std::string& path, const RawLayout& layout, int lo
     if (size > total)
         throw InputError("'" + path + "': " + std::to_string(size) + " bytes, more than the " +
                          std::to_string(total) + " that --dims and --type give");
-    if (size < slice * std::uint64_t(hi))
-        throw InputError("'" + path + "': " + std::to_string(size) +
-                         " bytes; this rank's slices z " + std::to_string(lo) + ".." +
-                         std::to_string(hi - 1) + " need " + std::to_string(slice * hi) +
-                         " (the whole volume " + std::to_string(total) + ")");
+    const char* names = "xyz";
+    // Along z a part is slices lo..hi-1; along x or y it spans the file up to its last slice.
+    const std::uint64_t need = axis == 2 ? slice * std::uint64_t(hi) : total;
+    if (size < need)
+        throw InputError("'" + path + "': " + std::to_string(size) + " bytes; this rank's part " +
+                         names[axis] + " " + std::to_string(lo) + ".." + std::to_string(hi - 1) +
+                         " needs " + std::to_string(need) + " (the whole volume " +
+                         std::to_string(total) + ")");
+    glm::ivec3 box = n;
+    box[axis] = hi - lo;
+    std::vector<std::uint8_t> bytes(std::uint64_t(box.x) * box.y * box.z * vs);
+    std::ifstream in(path, std::ios::binary);
+    auto read = [&](std::uint64_t offset, std::uint8_t* out, std::uint64_t count) {
+        in.seekg(std::streamoff(offset));
+        in.read(reinterpret_cast<char*>(out), std::streamsize(count));
+    };
+    if (axis == 2) { // one run
+        read(slice * std::uint64_t(lo), bytes.data(), bytes.size());
+    } else if (axis == 1) { // one run of rows per slice
+        const std::uint64_t run = std::uint64_t(box.y) * n.x * vs;
+        for (int z = 0; z < n.z; ++z)
+            read(slice * z + std::uint64_t(lo) * n.x * vs, &bytes[run * z], run);
+    } else { // one run of x per row
+        const std::uint64_t run = std::uint64_t(box.x) * vs;
+        for (int z = 0; z < n.z; ++z)
+            for (int y = 0; y < n.y; ++y)
+                read(slice * z + (std::uint64_t(y) * n.x + std::uint64_t(lo)) * vs,
+                     &bytes[run * (std::uint64_t(z) * n.y + y)], run);
+    }
+    if (!in)
+        throw InputError("'" + path + "': reading its part " + std::string(1, names[axis]) + " " +
+                         std::to_string(lo) + ".." + std::to_string(hi - 1) + " failed");
+    if (layout.bigEndian != hostBigEndian() && vs > 1)
+        for (std::size_t i = 0; i < bytes.size(); i += vs)
+            std::reverse(bytes.begin() + std::ptrdiff_t(i), bytes.begin() + std::ptrdiff_t(i + vs));
     RawVolume raw;
-    raw.dims = {layout.dims.x, layout.dims.y, hi - lo};
-    raw.spacing = layout.spacing;
+    raw.dims = swapAxis(box, axis);
+    raw.spacing = swapAxis(layout.spacing, axis);
     raw.type = layout.type;
     raw.source = path;
-    raw.bytes.resize(slice * std::uint64_t(hi - lo));
-    std::ifstream in(path, std::ios::binary);
-    in.seekg(std::streamoff(slice * std::uint64_t(lo)));
-    in.read(reinterpret_cast<char*>(raw.bytes.data()), std::streamsize(raw.bytes.size()));
-    if (!in)
-        throw InputError("'" + path + "': reading slices z " + std::to_string(lo) + ".." +
-                         std::to_string(hi - 1) + " failed");
-    if (layout.bigEndian != hostBigEndian() && vs > 1)
-        for (std::size_t i = 0; i < raw.bytes.size(); i += vs)
-            std::reverse(raw.bytes.begin() + std::ptrdiff_t(i),
-                         raw.bytes.begin() + std::ptrdiff_t(i + vs));
+    raw.bytes = swapVoxels(std::move(bytes), box, axis, vs);
     return raw;
 }
 
@@ -183,50 +231,76 @@ glm::dvec2 globalWindow(VoxelType type, const RawVolume& part, std::size_t ownFi
     return {lo, hi};
 }
 
-Volume cropSlices(const Volume& v, int lo, int hi) {
+// Slices [lo, hi) along `axis` of a whole volume, in the frame with `axis` and z swapped.
+Volume cropSlices(const Volume& v, int axis, int lo, int hi) {
     Volume out;
-    out.dims = {v.dims.x, v.dims.y, hi - lo};
-    out.spacing = v.spacing;
+    const glm::ivec3 m = swapAxis(v.dims, axis);
+    out.dims = {m.x, m.y, hi - lo};
+    out.spacing = swapAxis(v.spacing, axis);
     out.windowLo = v.windowLo;
     out.windowHi = v.windowHi;
     out.windowFromData = v.windowFromData;
     out.name = v.name;
-    const std::size_t slice = std::size_t(v.dims.x) * std::size_t(v.dims.y);
-    out.f.assign(v.f.begin() + std::ptrdiff_t(slice * lo),
-                 v.f.begin() + std::ptrdiff_t(slice * hi));
+    out.f.resize(std::size_t(m.x) * m.y * (hi - lo));
+    std::size_t i = 0;
+    for (int z = lo; z < hi; ++z)
+        for (int y = 0; y < m.y; ++y)
+            for (int x = 0; x < m.x; ++x) {
+                const glm::ivec3 o = swapAxis(glm::ivec3(x, y, z), axis);
+                out.f[i++] = v.at(o.x, o.y, o.z);
+            }
     return out;
 }
 
-// This rank's slab (with ghosts) of the normalized volume, and the global dims. Collective.
+} // namespace
+
+int splitAxisFor(glm::dvec3 direction, glm::dvec3 spacing) {
+    const glm::dvec3 w = glm::abs(direction) / spacing; // index-space light direction (scale 1)
+    int axis = 2;
+    for (int i = 0; i < 2; ++i)
+        if (w[i] < w[axis])
+            axis = i;
+    return axis;
+}
+
+namespace {
+
+// This rank's slab (with ghosts) of the normalized volume, and the global dims, in the frame
+// whose z is the split axis (`axis` of the file swapped with z). Collective.
 struct Part {
     Volume volume; ///< slices [slab.lo, slab.hi)
     glm::ivec3 dims{0};
     Slab slab;
+    int axis = 2; ///< the split axis of the file's (world) frame
     std::string error;
 };
 
 Part readPart(const World& w, const DistributedJob& job) {
     Part part;
+    auto split = [&](glm::ivec3 dims, glm::dvec3 spacing) {
+        part.axis = job.splitAxis >= 0 ? job.splitAxis
+                                       : splitAxisFor(job.params.keyLight.direction, spacing);
+        part.dims = swapAxis(dims, part.axis);
+        if (part.dims.z / w.size < kGhost)
+            throw InputError("'" + job.volume + "' has " + std::to_string(part.dims.z) +
+                             " slices along " + std::string(1, "xyz"[part.axis]) +
+                             " (the split axis); " + std::to_string(w.size) +
+                             " ranks need at least " + std::to_string(kGhost) + " each");
+        part.slab = slabOf(part.dims.z, w.rank, w.size);
+    };
     try {
         if (job.volume.empty()) { // the built-in scene: generated, then cropped
             const Volume all = makeBuiltinScene(job.sceneSize);
-            part.dims = all.dims;
-            part.slab = slabOf(all.dims.z, w.rank, w.size);
-            part.volume = cropSlices(all, part.slab.lo, part.slab.hi);
+            split(all.dims, all.spacing);
+            part.volume = cropSlices(all, part.axis, part.slab.lo, part.slab.hi);
         } else if (job.layout) { // raw: only this rank's slices are read
-            part.dims = job.layout->dims;
-            part.slab = slabOf(part.dims.z, w.rank, w.size);
+            split(job.layout->dims, job.layout->spacing);
         } else { // NRRD and MetaImage: read (decoded) whole, normalized, only the slab kept
             const RawVolume raw = readVolume(job.volume);
             const Volume all = normalize(raw, job.window);
-            part.dims = all.dims;
-            part.slab = slabOf(all.dims.z, w.rank, w.size);
-            part.volume = cropSlices(all, part.slab.lo, part.slab.hi);
+            split(all.dims, all.spacing);
+            part.volume = cropSlices(all, part.axis, part.slab.lo, part.slab.hi);
         }
-        if (part.dims.z / w.size < kGhost)
-            throw InputError("'" + job.volume + "' has " + std::to_string(part.dims.z) +
-                             " slices along z; " + std::to_string(w.size) +
-                             " ranks need at least " + std::to_string(kGhost) + " each");
     } catch (const std::bad_alloc&) {
         part.error = "out of memory reading the volume";
     } catch (const std::exception& e) {
@@ -240,7 +314,7 @@ Part readPart(const World& w, const DistributedJob& job) {
     RawVolume raw;
     try {
         if (part.error.empty())
-            raw = readRawSlices(job.volume, *job.layout, part.slab.lo, part.slab.hi);
+            raw = readRawPart(job.volume, *job.layout, part.axis, part.slab.lo, part.slab.hi);
     } catch (const std::bad_alloc&) {
         part.error = "out of memory reading its slices";
     } catch (const std::exception& e) {
@@ -287,13 +361,24 @@ SweepPlan localPlan(const SweepPlan& global, glm::ivec3 local) {
 class DistributedRender {
 public:
     DistributedRender(const World& w, const DistributedJob& job, Part&& part)
-        : w_(w), job_(job), part_(std::move(part)) {}
+        : w_(w), job_(job), part_(std::move(part)), params_(job.params) {
+        // Everything below works in the frame whose z is the split axis: the world vectors are
+        // swapped like the volume's axes (dot products, lengths and the image do not change).
+        params_.keyLight.direction = swapAxis(params_.keyLight.direction, part_.axis);
+        if (params_.fill.position)
+            params_.fill.position = swapAxis(*params_.fill.position, part_.axis);
+        const glm::dvec3 extent = glm::dvec3(part_.dims) * part_.volume.spacing;
+        frame_ = cameraFrame(params_.camera, swapAxis(extent, part_.axis)); // the world's
+        frame_.eye = swapAxis(frame_.eye, part_.axis);
+        frame_.forward = swapAxis(frame_.forward, part_.axis);
+        frame_.right = swapAxis(frame_.right, part_.axis);
+        frame_.up = swapAxis(frame_.up, part_.axis);
+    }
 
     void run() {
-        const double t0 = seconds();
         ctx_ = openContext(job_.device, SamplingPath::Buffer);
         local_ = part_.volume.dims;
-        const Cues cues = cuesOf(job_.params.mode);
+        const Cues cues = cuesOf(params_.mode);
         const std::size_t voxels = std::size_t(local_.x) * local_.y * local_.z;
         data_ = allocate(voxels * sizeof(float), "its slab of the data");
         upload(data_, part_.volume.f.data(), voxels * sizeof(float));
@@ -304,7 +389,7 @@ public:
         stats_.hostBytes = double(part_.volume.f.size() * sizeof(float));
         stats_.slices = part_.slab.z1 - part_.slab.z0;
         ctx_->finish();
-        stats_.read = t0 - start_ + (seconds() - t0); // reading (before) plus upload
+        stats_.setup = seconds() - start_; // MPI start, reading, opening the device, uploads
 
         double t = seconds();
         if (cues.object) {
@@ -325,9 +410,7 @@ public:
         std::vector<cl_float4> pixels = raycast(cues);
         stats_.raycast = seconds() - t;
 
-        t = seconds();
         composite(pixels);
-        stats_.composite = seconds() - t;
         stats_.total = seconds() - start_;
         struct rusage ru {};
         getrusage(RUSAGE_SELF, &ru);
@@ -354,8 +437,8 @@ private:
 
     void sweepLight(bool rdrs10) {
         const glm::ivec3 n = part_.dims, m = local_;
-        const std::vector<SweepPlan> plans = planSweeps(
-            n, part_.volume.spacing, job_.params.keyLight, job_.params.light, kTransferTableSize);
+        const std::vector<SweepPlan> plans = planSweeps(n, part_.volume.spacing, params_.keyLight,
+                                                        params_.light, kTransferTableSize);
         const std::size_t cells = std::size_t(m.x) * m.y * m.z;
         light_ = allocate(cells * sizeof(cl_float4), "its light volume");
         const std::size_t maxSlice =
@@ -481,10 +564,18 @@ private:
     }
 
     std::vector<cl_float4> raycast(const Cues& cues) {
-        const RenderParams& rp = job_.params;
+        const RenderParams& rp = params_;
         const glm::dvec3 spacing = part_.volume.spacing;
         RaycastParams p =
             makeRaycastParams(part_.dims, spacing, part_.dims, kTransferTableSize, rp);
+        const auto f4 = [](glm::dvec3 v) {
+            return cl_float4{{float(v.x), float(v.y), float(v.z), 0.0f}};
+        };
+        p.eye = f4(frame_.eye); // the world's camera, in the split frame
+        p.forward = f4(frame_.forward);
+        p.right = f4(frame_.right);
+        p.up = f4(frame_.up);
+        p.fillPos = f4(rp.fill.position.value_or(frame_.eye));
         p.dims.s[0] = local_.x;
         p.dims.s[1] = local_.y;
         p.dims.s[2] = local_.z;
@@ -517,16 +608,20 @@ private:
     }
 
     void composite(std::vector<cl_float4>& pixels) {
-        const RenderParams& rp = job_.params;
+        const RenderParams& rp = params_;
         std::vector<Slab> slabs;
         for (int r = 0; r < w_.size; ++r)
             slabs.push_back(slabOf(part_.dims.z, r, w_.size));
         const glm::dvec3 spacing = part_.volume.spacing;
         const glm::dvec3 extent = glm::dvec3(part_.dims) * spacing;
-        const CameraFrame frame = cameraFrame(rp.camera, extent);
-        const double eyeZ = (frame.eye.z + 0.5 * extent.z) / spacing.z; // in voxels
+        const double eyeZ = (frame_.eye.z + 0.5 * extent.z) / spacing.z; // in voxels
         const std::vector<int> order =
-            slabOrder(slabs, eyeZ, frame.forward.z, rp.camera.orthographic);
+            slabOrder(slabs, eyeZ, frame_.forward.z, rp.camera.orthographic);
+        // Ranks that finished their ray cast early wait here, so that the composite time is
+        // IceT's own, not the imbalance.
+        const double t = seconds();
+        MPI_Barrier(MPI_COMM_WORLD);
+        stats_.rayWait = seconds() - t;
 
         IceTCommunicator comm = icetCreateMPICommunicator(MPI_COMM_WORLD);
         IceTContext context = icetCreateContext(comm);
@@ -542,8 +637,10 @@ private:
         icetAddTile(0, 0, rp.width, rp.height, 0);
         const IceTDouble identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
         const IceTFloat black[4] = {0, 0, 0, 0};
+        const double c0 = seconds();
         IceTImage result =
             icetCompositeImage(pixels.data(), nullptr, nullptr, identity, identity, black);
+        stats_.composite = seconds() - c0;
         if (w_.rank == 0) {
             if (icetImageIsNull(result))
                 throw Error("IceT returned no image on rank 0");
@@ -566,19 +663,21 @@ private:
                    kStatCount, MPI_DOUBLE, 0, MPI_COMM_WORLD);
         if (w_.rank != 0 || !job_.profile)
             return;
-        std::printf("distributed: %d rank(s), slabs along z of %d slices, %d ghost layers\n",
-                    w_.size, part_.dims.z, kGhost);
-        std::printf("%4s %6s %10s %10s %10s %8s %8s %8s %10s %8s %10s %8s\n", "rank", "slices",
-                    "device MiB", "slab MiB", "peak RSS", "read ms", "shape ms", "light ms",
-                    "light idle", "ray ms", "composite", "total ms");
+        std::printf("distributed: %d rank(s), slabs along %c (%d slices), %d ghost layers; "
+                    "times in ms, memory in MiB\n",
+                    w_.size, "xyz"[part_.axis], part_.dims.z, kGhost);
+        std::printf("%4s %6s %7s %6s %6s %7s %7s %7s %7s %7s %8s %9s %8s\n", "rank", "slices",
+                    "device", "slab", "RSS", "setup", "shape", "light", "idle", "ray", "ray wait",
+                    "composite", "total");
         for (int r = 0; r < w_.size; ++r) {
             const RankStats& s =
                 *reinterpret_cast<const RankStats*>(&all[std::size_t(r) * kStatCount]);
-            std::printf(
-                "%4d %6.0f %10.2f %10.2f %10.1f %8.1f %8.1f %8.1f %10.1f %8.1f %10.1f %8.1f\n", r,
-                s.slices, s.deviceBytes / 1048576.0, s.hostBytes / 1048576.0, s.peakRss / 1048576.0,
-                s.read * 1e3, s.shape * 1e3, s.light * 1e3, s.lightIdle * 1e3, s.raycast * 1e3,
-                s.composite * 1e3, s.total * 1e3);
+            std::printf("%4d %6.0f %7.1f %6.1f %6.0f %7.1f %7.1f %7.1f %7.1f %7.1f %8.1f %9.1f "
+                        "%8.1f\n",
+                        r, s.slices, s.deviceBytes / 1048576.0, s.hostBytes / 1048576.0,
+                        s.peakRss / 1048576.0, s.setup * 1e3, s.shape * 1e3, s.light * 1e3,
+                        s.lightIdle * 1e3, s.raycast * 1e3, s.rayWait * 1e3, s.composite * 1e3,
+                        s.total * 1e3);
         }
     }
 
@@ -591,6 +690,8 @@ private:
     Part part_;
     glm::ivec3 local_{0};
     std::shared_ptr<ClContext> ctx_;
+    RenderParams params_; ///< the job's, in the split frame
+    CameraFrame frame_;   ///< the world's camera, in the split frame
     std::vector<glm::vec4> table_;
     cl::Buffer data_, transfer_, dummy_, shape_, light_, ring_, product_;
     RankStats stats_;

@@ -26,6 +26,7 @@ struct DistributedJob {
     RenderParams params;
     std::string output, floatOutput; ///< written by rank 0 (checked before by every rank)
     std::string device;              ///< --device
+    int splitAxis = -1;              ///< 0, 1, 2 (--split x, y, z); -1: splitAxisFor the light
     bool lanes = true;               ///< the lane-packed light sweep on CPU devices (--no-lanes)
     bool quiet = false, profile = false;
 };
@@ -47,6 +48,11 @@ Slab slabOf(int nz, int rank, int ranks, int ghost = kGhost);
 /// one of the two groups only); orthographic: by the sign of the view direction's z.
 std::vector<int> slabOrder(const std::vector<Slab>& slabs, double eyeVoxelZ, double forwardZ,
                            bool orthographic);
+
+/// The split axis for a key light (--split auto): the axis along which the index-space light
+/// direction |omega_i| / s_i is smallest (ties: z, then x), so that the main sweep runs across
+/// the split, in lock step on every rank, instead of through a pipeline of N ranks.
+int splitAxisFor(glm::dvec3 direction, glm::dvec3 spacing);
 
 /// True where an MPI launcher (mpirun, mpiexec, srun) started this process.
 bool startedByMpiLauncher();

@@ -20,13 +20,17 @@ endfunction()
 
 # The light along z, the split axis (the pipeline), one sweep: every rank count 1..4.
 foreach(np 1 2 3 4)
-  keylight_distributed_test(along-z ${np} raw --light 0.1,0.05,-1 --axis-blend off)
+  keylight_distributed_test(along-z ${np} raw --split z --light 0.1,0.05,-1 --axis-blend off)
 endforeach()
 # Upwards, RDRS10 (the direct factor crosses too), camera below the volume (reversed order).
-keylight_distributed_test(rdrs10-up 3 raw --mode RDRS10 --light 0.2,0,1 --camera 30,-35,3.5)
+keylight_distributed_test(rdrs10-up 3 raw --split z --mode RDRS10 --light 0.2,0,1 --camera 30,-35,3.5)
 # Perpendicular to the split: the per-slice row exchange (x: u = y; y: u = x).
 keylight_distributed_test(across-x 2 raw --mode GI --light 1,0.3,0.2 --axis-blend off)
-keylight_distributed_test(across-y 4 raw --mode GI+L --light 0.1,-1,0.4 --axis-blend off)
+keylight_distributed_test(across-y 4 raw --split z --mode GI+L --light 0.1,-1,0.4 --axis-blend off)
+# --split auto for a light along z: slabs along y (the file read row block by row block, the
+# axes swapped), the sweep across them; a pipeline along x (--split x).
+keylight_distributed_test(auto-split 4 raw --light 0.1,0.05,-1 --axis-blend off)
+keylight_distributed_test(pipeline-x 3 raw --split x --mode GI+O --light -1,0.2,0.1)
 # Axis blending: three sweeps near the corner diagonal; x and z near their edge diagonal.
 keylight_distributed_test(corner-blend 3 raw --mode GI+L+O --light -1,-1,-1)
 keylight_distributed_test(edge-blend 2 raw --mode GI+O --light 1,0.1,0.9)
