@@ -13,17 +13,20 @@
 #include <IceT.h>
 #include <IceTMPI.h>
 #include <algorithm>
+#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <functional>
 #include <mpi.h>
 #include <new>
 #include <sstream>
 #include <sys/resource.h>
+#include <unistd.h>
 
 namespace keylight {
 
@@ -110,20 +113,48 @@ template <class V> V swapAxis(V v, int axis) {
     return v;
 }
 
-// The voxels of a box of dims n (x fastest, `size` bytes each) with axes `axis` and z swapped.
+// The voxels of a box of dims n (x fastest, T each) with axes `axis` and z swapped, in 32 x 32
+// tiles of the two swapped axes (one side of a transpose is strided: tiles keep it in cache).
+template <class T> void swapTiles(const T* src, T* out, glm::ivec3 n, int axis) {
+    const glm::ivec3 m = swapAxis(n, axis);
+    const std::size_t sn[3] = {1, std::size_t(n.x), std::size_t(n.x) * n.y};
+    const std::size_t sm[3] = {1, std::size_t(m.x), std::size_t(m.x) * m.y};
+    const int other = 1 - axis; // 0 or 1 (axis is 0 or 1): the axis that stays
+    constexpr int tile = 32;
+    for (int o = 0; o < m[other]; ++o)
+        for (int z0 = 0; z0 < m.z; z0 += tile)
+            for (int a0 = 0; a0 < m[axis]; a0 += tile)
+                for (int z = z0; z < std::min(z0 + tile, m.z); ++z)
+                    for (int a = a0; a < std::min(a0 + tile, m[axis]); ++a)
+                        // out (a on `axis`, o, z) = src (z on `axis`, o, a on z)
+                        out[a * sm[axis] + o * sm[other] + z * sm[2]] =
+                            src[z * sn[axis] + o * sn[other] + a * sn[2]];
+}
+
 std::vector<std::uint8_t> swapVoxels(std::vector<std::uint8_t>&& src, glm::ivec3 n, int axis,
                                      std::size_t size) {
     if (axis == 2)
         return std::move(src);
-    const glm::ivec3 m = swapAxis(n, axis);
     std::vector<std::uint8_t> out(src.size());
-    for (int z = 0; z < m.z; ++z)
-        for (int y = 0; y < m.y; ++y)
-            for (int x = 0; x < m.x; ++x) {
-                const glm::ivec3 o = swapAxis(glm::ivec3(x, y, z), axis);
-                std::memcpy(&out[((std::size_t(z) * m.y + y) * m.x + x) * size],
-                            &src[((std::size_t(o.z) * n.y + o.y) * n.x + o.x) * size], size);
-            }
+    const auto run = [&](auto* type) {
+        using T = std::remove_pointer_t<decltype(type)>;
+        swapTiles(reinterpret_cast<const T*>(src.data()), reinterpret_cast<T*>(out.data()), n,
+                  axis);
+    };
+    switch (size) {
+    case 1:
+        run((std::uint8_t*)nullptr);
+        break;
+    case 2:
+        run((std::uint16_t*)nullptr);
+        break;
+    case 4:
+        run((std::uint32_t*)nullptr);
+        break;
+    default:
+        run((std::uint64_t*)nullptr);
+        break;
+    }
     return out;
 }
 
@@ -152,10 +183,21 @@ RawVolume readRawPart(const std::string& path, const RawLayout& layout, int axis
     glm::ivec3 box = n;
     box[axis] = hi - lo;
     std::vector<std::uint8_t> bytes(std::uint64_t(box.x) * box.y * box.z * vs);
-    std::ifstream in(path, std::ios::binary);
+    // pread: a part along x is one short run per row, too many for a stream's seeks.
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0)
+        throw InputError("'" + path + "': cannot open: " + std::strerror(errno));
+    bool ok = true;
     auto read = [&](std::uint64_t offset, std::uint8_t* out, std::uint64_t count) {
-        in.seekg(std::streamoff(offset));
-        in.read(reinterpret_cast<char*>(out), std::streamsize(count));
+        while (ok && count > 0) {
+            const ssize_t got = ::pread(fd, out, std::size_t(count), off_t(offset));
+            ok = got > 0;
+            if (ok) {
+                out += got;
+                offset += std::uint64_t(got);
+                count -= std::uint64_t(got);
+            }
+        }
     };
     if (axis == 2) { // one run
         read(slice * std::uint64_t(lo), bytes.data(), bytes.size());
@@ -170,7 +212,8 @@ RawVolume readRawPart(const std::string& path, const RawLayout& layout, int axis
                 read(slice * z + (std::uint64_t(y) * n.x + std::uint64_t(lo)) * vs,
                      &bytes[run * (std::uint64_t(z) * n.y + y)], run);
     }
-    if (!in)
+    ::close(fd);
+    if (!ok)
         throw InputError("'" + path + "': reading its part " + std::string(1, names[axis]) + " " +
                          std::to_string(lo) + ".." + std::to_string(hi - 1) + " failed");
     if (layout.bigEndian != hostBigEndian() && vs > 1)
