@@ -419,10 +419,19 @@ public:
     }
 
     void run() {
-        ctx_ = openContext(job_.device, SamplingPath::Buffer);
+        // Collective, like reading: a device that cannot be opened or cannot hold the part gives
+        // one message (the lowest such rank's) however many ranks it concerns.
         local_ = part_.volume.dims;
         const Cues cues = cuesOf(params_.mode);
         const std::size_t voxels = std::size_t(local_.x) * local_.y * local_.z;
+        std::string error;
+        try {
+            ctx_ = openContext(job_.device, SamplingPath::Buffer);
+            checkDeviceMemory(cues, voxels);
+        } catch (const std::exception& e) {
+            error = e.what();
+        }
+        agree(w_, error);
         data_ = allocate(voxels * sizeof(float), "its slab of the data");
         upload(data_, part_.volume.f.data(), voxels * sizeof(float));
         table_ = job_.tf.table(kTransferTableSize, {part_.volume.windowLo, part_.volume.windowHi});
@@ -464,6 +473,39 @@ public:
     double start_ = seconds();
 
 private:
+    // What this rank will allocate on its device, against the device's limits: a part that does
+    // not fit is refused with the numbers before anything runs (a device that fails an
+    // allocation later reports CL_MEM_OBJECT_ALLOCATION_FAILURE, which ends the run too).
+    void checkDeviceMemory(const Cues& cues, std::size_t voxels) const {
+        const glm::ivec3 m = local_;
+        const std::size_t maxSlice =
+            std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
+                      std::size_t(m.y + 2) * (m.z + 2)});
+        const std::size_t slot = (maxSlice + LightPropagationKernels::kSlicePadding) * 16;
+        std::vector<std::pair<const char*, std::size_t>> parts = {
+            {"data", voxels * 4}, {"image", std::size_t(params_.width) * params_.height * 16}};
+        if (cues.object)
+            parts.push_back({"g volume", voxels * 4});
+        if (cues.lightVolume) {
+            parts.push_back({"light volume", voxels * 16});
+            parts.push_back({"light ring", LightPropagationKernels::kRingSlots * slot});
+            parts.push_back({"y-fastest data copy", voxels * 4}); // where a sweep runs along x
+        }
+        std::size_t total = 0;
+        const DeviceInfo& d = ctx_->info();
+        const auto mib = [](std::size_t b) { return std::to_string(b >> 20) + " MiB"; };
+        for (const auto& [what, bytes] : parts) {
+            total += bytes;
+            if (d.maxAllocBytes && bytes > d.maxAllocBytes)
+                throw Error("out of device memory: its " + std::string(what) + " needs " +
+                            mib(bytes) + ", more than one allocation on '" + d.deviceName +
+                            "' may hold (" + mib(d.maxAllocBytes) + "); use more ranks");
+        }
+        if (d.globalMemBytes && total > d.globalMemBytes)
+            throw Error("out of device memory: its part needs " + mib(total) + ", '" +
+                        d.deviceName + "' has " + mib(d.globalMemBytes) + "; use more ranks");
+    }
+
     cl::Buffer allocate(std::size_t bytes, const std::string& what) {
         cl::Buffer b;
         withClErrors("allocating " + what, [&] {

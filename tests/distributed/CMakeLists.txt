@@ -42,10 +42,13 @@ keylight_distributed_test(eye-inside 3 raw --camera 10,2,1.6 --fov 50)
 keylight_distributed_test(scene 2 scene --up +y --light 0,-1,-0.5)
 
 # Failures: the last rank's slices missing from the file (only it fails: one message, every
-# rank ends, no hang, no image); too many ranks for the slices (all fail: still one message);
+# rank ends, no hang, no image); too many ranks for the slices and a device that does not exist
+# (all fail: still one message);
 # --distributed without mpirun (exit 1 with the reason).
 keylight_distributed_test(fail-cut 3 cut)
 set_tests_properties(distributed_fail-cut_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 2 of 3: .*bytes")
 keylight_distributed_test(fail-ranks 3 tiny)
 set_tests_properties(distributed_fail-ranks_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 3: .*at least 4")
+keylight_distributed_test(fail-device 3 scene --device no-such-device)
+set_tests_properties(distributed_fail-device_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 3: --device")
 keylight_distributed_test(fail-no-launcher 1 raw)
