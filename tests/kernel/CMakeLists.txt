@@ -12,7 +12,8 @@ set(variants
   "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF -DKL_USE_IMAGES"
   "-DKL_LANES=1 -DKL_SKIP_EMPTY"
-  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY")
+  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PART") # the last: a distributed rank's part
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
   if(NOT name MATCHES "\\.cl$")

@@ -326,9 +326,10 @@ def test_every_render_flag_is_a_keyword():
     # What an in-memory call has no use for: files and batches (a loop in Python), the volume's
     # on-disk layout (the array has it; read_volume takes dims, type, big_endian), --profile
     # (Renderer.stats()), --scene-size (keylight.scene(n)), --view (not offered), --help, --quiet
-    # (progress lines on stderr).
+    # (progress lines on stderr), --distributed and --split (MPI ranks of the command).
     not_applicable = {"output", "float", "force", "dims", "type", "big-endian", "scene-size",
-                      "turntable", "lights", "view", "profile", "help", "quiet"}
+                      "turntable", "lights", "view", "profile", "help", "quiet", "distributed",
+                      "split"}
     keywords = {k.replace("_", "-") for k in keylight.RENDER_KEYWORDS}
     assert flags - constructor - not_applicable == keywords
 
