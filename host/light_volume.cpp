@@ -150,7 +150,6 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
         options += " -DKL_SKIP_EMPTY";
     const std::string file = "light_sweep.cl";
     entry_ = ctx.programs().kernel(file, "light_entry", options);
-    entryRing_ = ctx.programs().kernel(file, "light_entry_ring", options);
     transmit_ = ctx.programs().kernel(file, "light_transmit", options);
     gather_ = ctx.programs().kernel(file, "light_gather", options);
     step_ = ctx.programs().kernel(file, "light_step", options);
@@ -218,7 +217,6 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         ctx_.enqueue("light_flush", flush_, cells, local);
     };
     p.slice.s[2] = plan.firstSlice;
-    cl::Kernel& entry = boundary.entry ? entryRing_ : entry_;
     if (boundary.entry) { // the entry slice handed over by a distributed sweep's upstream rank
         const std::size_t plane = std::size_t(mu) * mv, stride = plane + kSlicePadding;
         if (boundary.entry->size() != 4 * plane)
@@ -230,13 +228,14 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                                                 boundary.entry->data() + c * plane);
         });
         ctx_.countUpload(4 * plane * sizeof(float));
+    } else {
+        withClErrors("light_entry arguments", [&] {
+            entry_.setArg(0, ring);
+            entry_.setArg(1, light);
+            entry_.setArg(2, p);
+        });
+        ctx_.enqueue("light_entry", entry_, cells, local);
     }
-    withClErrors("light_entry arguments", [&] {
-        entry.setArg(0, ring);
-        entry.setArg(1, light);
-        entry.setArg(2, p);
-    });
-    ctx_.enqueue(boundary.entry ? "light_entry_ring" : "light_entry", entry, cells, local);
     if (boundary.afterSlice)
         boundary.afterSlice(0, ring, 0);
     // With lanes (CPU devices) one light_step per slice; else light_transmit and light_gather.

@@ -45,8 +45,10 @@ glm::vec2 clearEnds(const std::vector<glm::vec4>& table);
 /// light entering the first slice instead of I, and a call after each slice. A ring slot is four
 /// planes (r, g, b, d) of m_u * m_v floats, each plane followed by kSlicePadding floats.
 struct SweepBoundary {
-    /// The entry slice's (S, d) in that planar layout, 4 * m_u * m_v floats without the padding;
-    /// null: I and d = 1 (light_entry).
+    /// The entry slice's (S, d) in that planar layout, 4 * m_u * m_v floats without the padding,
+    /// written into the ring only: the light volume's entry slice is left as it is (a distributed
+    /// rank's entry slice is a ghost layer its ray cast never samples). Null: I and d = 1 in the
+    /// ring and the volume (light_entry).
     const std::vector<float>* entry = nullptr;
     /// Called after slice `step` (0: the entry slice) has been enqueued, with the ring slot that
     /// holds it; it may read the slot and overwrite rows of it before the next slice reads them.
@@ -90,7 +92,7 @@ public:
 private:
     ClContext& ctx_;
     int lanes_;
-    cl::Kernel entry_, entryRing_, transmit_, gather_, step_, flush_, transpose_;
+    cl::Kernel entry_, transmit_, gather_, step_, flush_, transpose_;
     cl::Buffer scratch_; ///< light_step's product rows, one block per strip
     std::size_t scratchBytes_ = 0;
 };

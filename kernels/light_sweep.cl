@@ -159,28 +159,6 @@ __kernel void light_entry(__global float* ring, __global float4* light, LightPar
                              (lanef)(p.intensity.y), (lanef)(p.intensity.z), count);
 }
 
-// Entry slice handed over by another rank (host/distributed.*): the host wrote (S, d) into slot
-// p.ring.y; with p.ring.z the volume gets L from it, combined as kl_gather_store does.
-__kernel void light_entry_ring(__global float* ring, __global float4* light, LightParams p) {
-    const int a0 = get_global_id(0) * KL_LANES, b = get_global_id(1);
-    if (a0 >= p.slice.x || b >= p.slice.y || p.ring.z == 0)
-        return;
-    const int count = min(KL_LANES, p.slice.x - a0);
-    const size_t cell = (size_t)b * (size_t)p.slice.x + (size_t)a0;
-    for (int j = 0; j < count; ++j) {
-        const size_t i = kl_plane(&p, p.ring.y, 0) + cell + (size_t)j;
-        const size_t ps = kl_plane_stride(&p);
-        float lr = ring[i], lg = ring[i + ps], lb = ring[i + 2 * ps];
-#ifdef KL_RDRS10
-        const float d = ring[i + 3 * ps], beta = p.mix.x;
-        lr = (1.0f - beta) * d * p.intensity.x + beta * lr;
-        lg = (1.0f - beta) * d * p.intensity.y + beta * lg;
-        lb = (1.0f - beta) * d * p.intensity.z + beta * lb;
-#endif
-        kl_store_light(light, &p, a0 + j, b, p.slice.z, (float3)(lr, lg, lb));
-    }
-}
-
 // A plane of m_u x m_v floats (row stride `stride`), bilinear at the lanes' points (a0 + wa,
 // b0 + wb) with corners outside the plane reading `border` (M12). fast: every corner inside and
 // the lanes' corners consecutive.
