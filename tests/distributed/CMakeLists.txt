@@ -27,6 +27,11 @@ keylight_distributed_test(rdrs10-up 3 raw --split z --mode RDRS10 --light 0.2,0,
 # Perpendicular to the split: the per-slice row exchange (x: u = y; y: u = x).
 keylight_distributed_test(across-x 2 raw --mode GI --light 1,0.3,0.2 --axis-blend off)
 keylight_distributed_test(across-y 4 raw --split z --mode GI+L --light 0.1,-1,0.4 --axis-blend off)
+# The largest reach across the split: z (split) dominant, the blended y sweep with a lateral
+# offset of 1.11 cells per slice along z: its taps read 3 rows across, and it writes the light
+# volume directly, ghost rows included (kGhost = 3 fails this; a sweep along x stores from the
+# ring after the exchange).
+keylight_distributed_test(reach 3 raw --split z --mode GI --light 0.08,0.72,1.3)
 # --split auto for a light along z: slabs along y (the file read row block by row block, the
 # axes swapped), the sweep across them; a pipeline along x (--split x).
 keylight_distributed_test(auto-split 4 raw --light 0.1,0.05,-1 --axis-blend off)
