@@ -13,6 +13,10 @@
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
 //   decoded with p.lightDecode and p.shapeDecode, per corner).
+//   KL_PART (host/distributed.*): a rank's part of a distributed render: the box is the whole
+//   volume's (p.halfExtent), the grids are the rank's slab plus ghost layers starting at global
+//   voxel z = p.part.z, only samples with global u_z in [p.part.x, p.part.y) count, and the pixel
+//   is premultiplied (rgb, 1 - T) for IceT's blend (the host sets background 0, no termination).
 // With KL_LANES 1 the grids are sampled through sampling.clh and storage.clh (size_t indices, any
 // volume size); with more lanes the loads are gathered lane by lane with 32-bit indices (volumes
 // of fewer than 2^31 voxels and light values).
@@ -20,6 +24,14 @@
 #include "sampling.clh"
 #include "shared_types.clh"
 #include "transfer.clh"
+
+// The pixel's alpha: premultiplied coverage 1 - T for a distributed part (IceT blends them),
+// else 1.
+#ifdef KL_PART
+#define kl_alpha(T) (1.0f - (T))
+#else
+#define kl_alpha(T) 1.0f
+#endif
 
 #if defined(KL_USE_IMAGES) && KL_LANES != 1
 #error "image sampling is one ray per work-item (KL_LANES 1)"
@@ -184,8 +196,8 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lan
 // its weights (32 distinct voxels); elsewhere the generic rule. The choice is per lane, by the
 // lane's own position (never by its neighbours), so a sample's value does not depend on where the
 // other rays are: skipping stays bit-exact.
-inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at, lanef ux,
-                            lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at, lanef ux, lanef uy,
+                            lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
     const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
                            y < (float)(n.y - 2) && z < (float)(n.z - 2);
@@ -304,6 +316,16 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
     }
     const float3 brick = (float)p.bricks.w * p.spacing.xyz;
 #endif
+#ifdef KL_PART
+    { // only the t range that crosses this part's slab, one step wider
+        const float za = p.part.x * p.spacing.z - h.z, zb = p.part.y * p.spacing.z - h.z;
+        const lanef sa = (za - oz) * iz, sb = (zb - oz) * iz;
+        const lanei crosses = fabs(dz) > 1e-12f;
+        const lanei first = kl_convert_lanei_sat(ceil((fmin(sa, sb) - t0) / step - 0.5f)) - 1;
+        i = select(i, max(i, first), crosses);
+        tEnd = select(tEnd, fmin(tEnd, fmax(sa, sb) + step), crosses);
+    }
+#endif
     lanei active = valid;
     for (;;) {
         const lanef t = t0 + (kl_convert_lanef(i) + 0.5f) * step;
@@ -313,8 +335,16 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
         const lanef posx = ox + t * dx, posy = oy + t * dy, posz = oz + t * dz;
         const lanef ux = (posx + h.x) * p.invSpacing.x;
         const lanef uy = (posy + h.y) * p.invSpacing.y;
+#ifdef KL_PART
+        // Ownership on the global coordinate, the same float in every rank: each sample counts in
+        // exactly one part. u - an integer is exact, so the weights are the global ones.
+        const lanef ug = (posz + h.z) * p.invSpacing.z;
+        const lanef uz = ug - (float)p.part.z;
+        lanei work = active & (ug >= p.part.x) & (ug < p.part.y);
+#else
         const lanef uz = (posz + h.z) * p.invSpacing.z;
         lanei work = active;
+#endif
 #ifdef KL_SKIP_EMPTY
         {
             const float inv = 1.0f / (float)p.bricks.w;
@@ -432,6 +462,6 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
         const float T = kl_lane(trans, j);
         image[(size_t)py * (size_t)p.image.x + (size_t)(px0 + j)] =
             (float4)(kl_lane(accR, j) + T * p.background.x, kl_lane(accG, j) + T * p.background.y,
-                     kl_lane(accB, j) + T * p.background.z, 1.0f);
+                     kl_lane(accB, j) + T * p.background.z, kl_alpha(T));
     }
 }
