@@ -668,9 +668,13 @@ private:
         p.background = {{0.0f, 0.0f, 0.0f, 0.0f}};
         p.march.s[2] = 0.0f; // no early termination: a part cannot know the light in front of it
         p.part = {{float(part_.slab.z0), float(part_.slab.z1), float(part_.slab.lo), 0.0f}};
+        // Rays in lanes on CPU devices, as the Renderer casts them (a part is far below 2^31
+        // voxels).
+        const int lanes = job_.lanes && !ctx_->info().isGpu ? RaycastKernel::kCpuLanes : 1;
         cl::Kernel kernel = ctx_->programs().kernel(
             "raycast.cl", "raycast",
-            raycastOptions(rp.mode, rp.camera.orthographic, false, false) + " -DKL_PART");
+            raycastOptions(rp.mode, rp.camera.orthographic, false, false, {}, lanes) +
+                " -DKL_PART");
         const std::size_t count = std::size_t(rp.width) * std::size_t(rp.height);
         cl::Buffer image = allocate(count * sizeof(cl_float4), "its image");
         withClErrors("raycast arguments", [&] {
@@ -682,7 +686,11 @@ private:
             kernel.setArg(5, image);
             kernel.setArg(6, p);
         });
-        ctx_->enqueue("raycast", kernel, cl::NDRange(rp.width, rp.height), cl::NDRange(8, 8));
+        if (lanes > 1)
+            ctx_->enqueue("raycast", kernel, cl::NDRange((rp.width + lanes - 1) / lanes, rp.height),
+                          cl::NDRange(2, 4));
+        else
+            ctx_->enqueue("raycast", kernel, cl::NDRange(rp.width, rp.height), cl::NDRange(8, 8));
         std::vector<cl_float4> pixels(count);
         withClErrors("reading the image", [&] {
             ctx_->queue().enqueueReadBuffer(image, CL_TRUE, 0, count * sizeof(cl_float4),

@@ -27,7 +27,7 @@ struct DistributedJob {
     std::string output, floatOutput; ///< written by rank 0 (checked before by every rank)
     std::string device;              ///< --device
     int splitAxis = -1;              ///< 0, 1, 2 (--split x, y, z); -1: splitAxisFor the light
-    bool lanes = true;               ///< the lane-packed light sweep on CPU devices (--no-lanes)
+    bool lanes = true; ///< light sweep and ray cast in lanes on CPU devices (--no-lanes)
     bool quiet = false, profile = false;
 };
 
