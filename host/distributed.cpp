@@ -314,15 +314,19 @@ struct Part {
     Volume volume; ///< slices [slab.lo, slab.hi)
     glm::ivec3 dims{0};
     Slab slab;
-    int axis = 2; ///< the split axis of the file's (world) frame
+    int axis = 2;                ///< the split axis of the file's (world) frame
+    glm::dmat3 orientation{1.0}; ///< the volume's index-to-world rotation (Volume::orientation)
     std::string error;
 };
 
 Part readPart(const World& w, const DistributedJob& job) {
     Part part;
     auto split = [&](glm::ivec3 dims, glm::dvec3 spacing) {
-        part.axis = job.splitAxis >= 0 ? job.splitAxis
-                                       : splitAxisFor(job.params.keyLight.direction, spacing);
+        part.axis =
+            job.splitAxis >= 0
+                ? job.splitAxis
+                : splitAxisFor(glm::transpose(part.orientation) * job.params.keyLight.direction,
+                               spacing);
         part.dims = swapAxis(dims, part.axis);
         if (part.dims.z / w.size < kGhost)
             throw InputError("'" + job.volume + "' has " + std::to_string(part.dims.z) +
@@ -341,6 +345,7 @@ Part readPart(const World& w, const DistributedJob& job) {
         } else { // NRRD and MetaImage: read (decoded) whole, normalized, only the slab kept
             const RawVolume raw = readVolume(job.volume);
             const Volume all = normalize(raw, job.window);
+            part.orientation = all.orientation;
             split(all.dims, all.spacing);
             part.volume = cropSlices(all, part.axis, part.slab.lo, part.slab.hi);
         }
@@ -407,15 +412,19 @@ public:
         : w_(w), job_(job), part_(std::move(part)), params_(job.params) {
         // Everything below works in the frame whose z is the split axis: the world vectors are
         // swapped like the volume's axes (dot products, lengths and the image do not change).
-        params_.keyLight.direction = swapAxis(params_.keyLight.direction, part_.axis);
+        // An oblique volume's world vectors are first turned into its box's frame, as
+        // makeRaycastParams and the Renderer's light do (docs/model.md "World space").
+        const glm::dmat3 toBox = glm::transpose(part_.orientation);
+        auto toPart = [&](glm::dvec3 v) { return swapAxis(toBox * v, part_.axis); };
+        params_.keyLight.direction = toPart(params_.keyLight.direction);
         if (params_.fill.position)
-            params_.fill.position = swapAxis(*params_.fill.position, part_.axis);
+            params_.fill.position = toPart(*params_.fill.position);
         const glm::dvec3 extent = glm::dvec3(part_.dims) * part_.volume.spacing;
         frame_ = cameraFrame(params_.camera, swapAxis(extent, part_.axis)); // the world's
-        frame_.eye = swapAxis(frame_.eye, part_.axis);
-        frame_.forward = swapAxis(frame_.forward, part_.axis);
-        frame_.right = swapAxis(frame_.right, part_.axis);
-        frame_.up = swapAxis(frame_.up, part_.axis);
+        frame_.eye = toPart(frame_.eye);
+        frame_.forward = toPart(frame_.forward);
+        frame_.right = toPart(frame_.right);
+        frame_.up = toPart(frame_.up);
     }
 
     void run() {

@@ -41,6 +41,9 @@ keylight_distributed_test(corner-blend 3 raw --mode GI+L+O --light -1,-1,-1)
 keylight_distributed_test(edge-blend 2 raw --mode GI+O --light 1,0.1,0.9)
 # A header format (gzip NRRD: decoded whole, the slab kept), orthographic from the side.
 keylight_distributed_test(nrrd-ortho 4 nrrd --ortho --camera 60,0,3 --light 0.7,0.7,-0.3)
+# An oblique volume (space directions rotated 25 degrees): the camera and lights turned into the
+# box's frame on every rank as in one process; --split auto from the box-frame light.
+keylight_distributed_test(oblique 3 oblique --mode GI+L+O --light 0.6,-0.3,-1)
 # The eye inside the volume's z range (composite order from the eye's slab outwards).
 keylight_distributed_test(eye-inside 3 raw --camera 10,2,1.6 --fov 50)
 # The built-in scene (generated on every rank, cropped), another up axis.

@@ -26,6 +26,7 @@ case "$volume" in
 raw) input=("$work/field.raw" --dims 61,53,67 --type uint16 --spacing 1,0.8,1.3) ;;
 cut) input=("$work/field_cut.raw" --dims 61,53,67 --type uint16 --spacing 1,0.8,1.3) ;;
 nrrd) input=("$work/field.nrrd") ;;
+oblique) input=("$work/field_oblique.nrrd") ;;
 scene) input=(--scene-size 48) ;;
 tiny) input=(--scene-size 8) ;;
 *) echo "FAIL: unknown volume $volume"; exit 1 ;;

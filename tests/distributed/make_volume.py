@@ -1,6 +1,6 @@
 """Writes the distributed tests' volumes into a folder: a 61 x 53 x 67 uint16 field (sizes that 2, 3
 and 4 ranks do not divide) with soft blobs, a hollow shell and a thin dense plate, as a headerless
-raw file and as a gzip NRRD; and the raw file cut short (the last rank's slices missing)."""
+raw file and as a gzip NRRD (also with its axes rotated 25 degrees about (1, 2, 3) in world space); and the raw file cut short (the last rank's slices missing)."""
 import gzip
 import sys
 from pathlib import Path
@@ -24,3 +24,14 @@ v.tofile(out / "field.raw")
 header = (f"NRRD0004\ntype: uint16\ndimension: 3\nsizes: {nx} {ny} {nz}\n"
           "spacings: 1 0.8 1.3\nendian: little\nencoding: gzip\n\n")
 (out / "field.nrrd").write_bytes(header.encode() + gzip.compress(v.tobytes()))
+
+# The same voxels placed obliquely: the index axes rotated 25 degrees about (1, 2, 3) (Rodrigues).
+axis = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+a = np.radians(25.0)
+k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+rot = np.eye(3) + np.sin(a) * k + (1 - np.cos(a)) * k @ k
+dirs = " ".join("(%r,%r,%r)" % tuple(rot[:, i] * s) for i, s in enumerate((1.0, 0.8, 1.3)))
+header = (f"NRRD0004\ntype: uint16\ndimension: 3\nsizes: {nx} {ny} {nz}\n"
+          f"space: left-posterior-superior\nspace directions: {dirs}\n"
+          "space origin: (0,0,0)\nendian: little\nencoding: gzip\n\n")
+(out / "field_oblique.nrrd").write_bytes(header.encode() + gzip.compress(v.tobytes()))
