@@ -325,6 +325,10 @@ void addRenderCommand(CLI::App& app) {
                     "g volume storage the ray cast samples: float, half or 8bit (over g's own "
                     "min..max)")
         ->capture_default_str();
+    cmd->add_option("--integration", o->integration,
+                    "Ray integration: riemann (one classified sample per step) or preintegrated "
+                    "(the segment between samples, METHOD M24)")
+        ->capture_default_str();
     cmd->add_option("--window", o->window,
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255 unless it "
                     "holds at most 16 values, else the data's min,max)");

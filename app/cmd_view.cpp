@@ -29,6 +29,7 @@ struct ViewOptions {
     std::string light;
     std::string up;
     std::string window;
+    std::string integration;
     int sceneSize = 160;
     std::string script;
     std::string screenshot;
@@ -77,6 +78,13 @@ ViewState initialView(const ViewOptions& o) {
         if (!up)
             throw InputError("--up '" + o.up + "': expected +x, -x, +y, -y, +z or -z");
         p.camera.up = *up;
+    }
+    if (o.given("--integration")) {
+        auto integration = parseIntegration(o.integration);
+        if (!integration)
+            throw InputError("--integration '" + o.integration +
+                             "': expected preintegrated or riemann");
+        p.integration = *integration;
     }
     return v;
 }
@@ -155,6 +163,8 @@ void addViewCommand(CLI::App& app) {
     cmd->add_option("--light", o->light, "Key light direction X,Y,Z");
     cmd->add_option("--up", o->up, "World axis that points up: +x, -x, +y, -y, +z, -z");
     cmd->add_option("--window", o->window, "Data window LO,HI mapped to [0, 1]");
+    cmd->add_option("--integration", o->integration,
+                    "Ray integration: riemann or preintegrated (METHOD M24)");
     cmd->add_option("--scene-size", o->sceneSize, "Built-in scene resolution per axis")
         ->capture_default_str();
     cmd->add_option(

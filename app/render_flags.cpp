@@ -78,6 +78,13 @@ RenderParams makeParams(const ParamFlags& o, RenderParams p,
             throw InputError(std::string(flag) + " '" + text + "': expected float, half or 8bit");
         target = *storage;
     }
+    if (given("--integration")) {
+        auto integration = parseIntegration(o.integration);
+        if (!integration)
+            throw InputError("--integration '" + o.integration +
+                             "': expected preintegrated or riemann");
+        p.integration = *integration;
+    }
     const glm::dvec3& intensity = p.keyLight.intensity;
     if (p.lightStorage == Storage::Half &&
         std::max({intensity.x, intensity.y, intensity.z}) > kHalfMax)

@@ -37,6 +37,7 @@ struct ParamFlags {
     double earlyTermination = 1e-3;
     std::string lightStorage = "float";
     std::string shapeStorage = "float";
+    std::string integration = "riemann";
 };
 
 /// `base` (the defaults or a saved view) with each flag for which given("--flag") holds applied;

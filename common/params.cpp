@@ -75,6 +75,20 @@ std::optional<Storage> parseStorage(const std::string& name) {
     return std::nullopt;
 }
 
+const char* integrationName(Integration integration) {
+    return integration == Integration::Preintegrated ? "preintegrated" : "riemann";
+}
+
+std::optional<Integration> parseIntegration(const std::string& name) {
+    std::string key = name;
+    std::transform(key.begin(), key.end(), key.begin(),
+                   [](unsigned char ch) { return std::tolower(ch); });
+    for (Integration i : {Integration::Riemann, Integration::Preintegrated})
+        if (key == integrationName(i))
+            return i;
+    return std::nullopt;
+}
+
 static std::string upper(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(),
                    [](unsigned char ch) { return std::toupper(ch); });

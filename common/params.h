@@ -41,6 +41,14 @@ const char* storageName(Storage storage);                     ///< "float", "hal
 std::optional<Storage> parseStorage(const std::string& name); ///< the names above, any case
 const std::vector<Storage>& allStorages();
 
+/// How the ray cast integrates the transfer function between samples.
+enum class Integration {
+    Riemann,      ///< one classified sample per step (M21)
+    Preintegrated ///< the segment between two samples, f linear in between (M24)
+};
+const char* integrationName(Integration integration); ///< "riemann", "preintegrated"
+std::optional<Integration> parseIntegration(const std::string& name); ///< any case
+
 /// World axis used as "up" by the orbit camera.
 enum class UpAxis { PosX, NegX, PosY, NegY, PosZ, NegZ };
 std::optional<UpAxis> parseUpAxis(const std::string& name); ///< "+x", "-y", "z", ...
@@ -96,8 +104,9 @@ struct RenderParams {
     KeyLight keyLight;
     LightVolumeParams light;
     FillLight fill;
-    Storage lightStorage = Storage::Float; ///< how the ray cast stores the light volume
-    Storage shapeStorage = Storage::Float; ///< how the ray cast stores the g volume
+    Storage lightStorage = Storage::Float;          ///< how the ray cast stores the light volume
+    Storage shapeStorage = Storage::Float;          ///< how the ray cast stores the g volume
+    Integration integration = Integration::Riemann; ///< M21 or M24
 };
 
 /// The unit vector of a direction, robust to huge and tiny components (scaled by the largest

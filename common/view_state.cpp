@@ -144,6 +144,7 @@ json viewToJson(const ViewState& state) {
                        {"shininess", p.fill.shininess},
                        {"position", p.fill.position ? vec3(*p.fill.position) : json(nullptr)}};
     j["storage"] = {{"light", storageName(p.lightStorage)}, {"shape", storageName(p.shapeStorage)}};
+    j["integration"] = integrationName(p.integration);
     return j;
 }
 
@@ -205,6 +206,13 @@ ViewState viewFromJson(const json& j, const std::string& source) {
     top.number("phase_g", p.phaseG, -0.99, 0.99);
     top.vector("background", p.background, 0.0, 1e6);
     top.number("early_termination", p.earlyTermination, 0.0, 1.0);
+    std::string integration = integrationName(p.integration);
+    top.string("integration", integration);
+    if (auto i = parseIntegration(integration))
+        p.integration = *i;
+    else
+        throw top.fail("integration",
+                       "expected \"riemann\" or \"preintegrated\", got \"" + integration + "\"");
 
     if (const json* key = top.find("key_light")) {
         ObjectReader r(*key, source, "key_light.");

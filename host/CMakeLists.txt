@@ -7,6 +7,7 @@ add_library(keylight_host STATIC
   shape_volume.cpp
   storage.cpp
   light_volume.cpp
+  preintegration.cpp
   raycast.cpp
   renderer.cpp)
 target_include_directories(keylight_host PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -102,7 +102,7 @@ void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& 
 }
 
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage, int lanes) {
+                           StorageOptions storage, int lanes, Integration integration) {
     const Cues cues = cuesOf(mode);
     std::string options = "-DKL_LANES=" + std::to_string(lanes);
     if (cues.lightVolume && storage.light == Storage::Half)
@@ -125,26 +125,28 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_USE_IMAGES";
     if (skipEmpty)
         options += " -DKL_SKIP_EMPTY";
+    if (integration == Integration::Preintegrated)
+        options += " -DKL_PREINTEGRATED";
     return options;
 }
 
 RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                             StorageOptions storage, int lanes)
+                             StorageOptions storage, int lanes, Integration integration)
     : ctx_(ctx), lanes_(lanes) {
     if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
         throw Error("the ray cast's lane width must be 1, 4, 8 or 16, got " +
                     std::to_string(lanes));
     if (lanes != 1 && ctx.usesImages())
         throw Error("the lane-packed ray cast needs buffer sampling");
-    kernel_ = ctx.programs().kernel(
-        "raycast.cl", "raycast",
-        raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage, lanes));
+    kernel_ = ctx.programs().kernel("raycast.cl", "raycast",
+                                    raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty,
+                                                   storage, lanes, integration));
 }
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,
                                const cl::Memory& light, const cl::Buffer& transfer,
                                const cl::Buffer& occupancy, const cl::Buffer& image,
-                               const RaycastParams& p) {
+                               const RaycastParams& p, const cl::Buffer& segments) {
     withClErrors("raycast arguments", [&] {
         kernel_.setArg(0, volume);
         kernel_.setArg(1, shape);
@@ -153,6 +155,7 @@ void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape
         kernel_.setArg(4, occupancy);
         kernel_.setArg(5, image);
         kernel_.setArg(6, p);
+        kernel_.setArg(7, segments);
     });
     if (lanes_ > 1) // lanes_ pixels of a row per work-item
         ctx_.enqueue("raycast", kernel_,

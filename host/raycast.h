@@ -35,10 +35,11 @@ struct StorageOptions {
 };
 
 /// Kernel build options for a mode and camera: the lane width -DKL_LANES, the cues it uses,
-/// -DKL_ORTHO, -DKL_USE_IMAGES, and the stored formats of the volumes the cues sample
-/// (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...).
+/// -DKL_ORTHO, -DKL_USE_IMAGES, the stored formats of the volumes the cues sample
+/// (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...) and -DKL_PREINTEGRATED (M24).
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage = {}, int lanes = 1);
+                           StorageOptions storage = {}, int lanes = 1,
+                           Integration integration = Integration::Riemann);
 
 class RaycastKernel {
 public:
@@ -47,11 +48,13 @@ public:
     /// lanes: rays per work-item, 1 (any sampling, any volume size) or 4, 8, 16 (buffer
     /// sampling, fewer than 2^31 voxels and light values).
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                  StorageOptions storage = {}, int lanes = 1);
-    /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
+                  StorageOptions storage = {}, int lanes = 1,
+                  Integration integration = Integration::Riemann);
+    /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind;
+    /// segments (host/preintegration.h, p.segments.x entries per axis) any buffer for Riemann.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,
-                    const cl::Buffer& image, const RaycastParams& p);
+                    const cl::Buffer& image, const RaycastParams& p, const cl::Buffer& segments);
 
 private:
     ClContext& ctx_;

@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "common/progress.h"
 #include "host/cl_error.h"
+#include "host/preintegration.h"
 #include "host/raycast.h"
 #include "host/shape_volume.h"
 
@@ -106,6 +107,21 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
     });
     ctx_->countUpload(occupancy_.visible.size());
     ++transferVersion_;
+}
+
+void Renderer::ensureSegments() {
+    if (segmentBuffer_ && segmentVersion_ == transferVersion_)
+        return;
+    const std::vector<glm::vec4> segments = segmentTable(table_, kSegmentTableSize);
+    const std::size_t bytes = segments.size() * sizeof(glm::vec4);
+    if (!segmentBuffer_)
+        segmentBuffer_ = allocate(bytes, "the pre-integration table");
+    withClErrors("uploading the pre-integration table", [&] {
+        ctx_->queue().enqueueWriteBuffer(*segmentBuffer_, CL_TRUE, 0, bytes, segments.data());
+    });
+    ctx_->countStep("preintegration");
+    ctx_->countUpload(bytes);
+    segmentVersion_ = transferVersion_;
 }
 
 void Renderer::computeShape() {
@@ -296,6 +312,11 @@ Image Renderer::render(const RenderParams& params) {
                      shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
                      spacing_, dims_);
+    const bool preintegrated = params.integration == Integration::Preintegrated;
+    if (preintegrated) {
+        ensureSegments();
+        rp.segments = {{kSegmentTableSize, 0, 0, 0}};
+    }
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);
     if (bytes != imageBytes_) {
         imageBuffer_ = allocate(bytes, "the image");
@@ -307,11 +328,12 @@ Image Renderer::render(const RenderParams& params) {
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
     const int lanes =
         rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit ? RaycastKernel::kCpuLanes : 1;
-    auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
-                                                   ctx_->usesImages(), skipEmpty_, storage, lanes)];
+    auto& raycast =
+        raycastKernels_[raycastOptions(params.mode, params.camera.orthographic, ctx_->usesImages(),
+                                       skipEmpty_, storage, lanes, params.integration)];
     if (!raycast)
         raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
-                                                  skipEmpty_, storage, lanes);
+                                                  skipEmpty_, storage, lanes, params.integration);
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);
@@ -319,7 +341,8 @@ Image Renderer::render(const RenderParams& params) {
                                      : static_cast<const cl::Memory&>(dummyBuffer_);
     const cl::Memory& shape = cues.object ? sampledShape() : dummy;
     const cl::Memory& light = cues.lightVolume ? sampledLight() : dummy;
-    (*raycast)(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp);
+    (*raycast)(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp,
+               preintegrated ? *segmentBuffer_ : dummyBuffer_);
 
     std::vector<cl_float4> pixels(std::size_t(params.width) * params.height);
     withClErrors("reading the image", [&] {

@@ -132,6 +132,11 @@ private:
     MinMaxGrid minMax_;
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
+    /// M24's segment table (host/preintegration.h), built on the first pre-integrated frame
+    /// after a transfer-function change.
+    std::optional<cl::Buffer> segmentBuffer_;
+    std::uint64_t segmentVersion_ = 0; ///< transferVersion_ the table was built from
+    void ensureSegments();
     bool skipEmpty_ = true;
     bool lightLanes_ = true, rayLanes_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply

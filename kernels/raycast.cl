@@ -12,7 +12,10 @@
 //   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers; KL_LANES 1),
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
-//   decoded with p.lightDecode and p.shapeDecode, per corner).
+//   decoded with p.lightDecode and p.shapeDecode, per corner), KL_PREINTEGRATED (M24: each
+//   sample composites the segment from the previous sample, read from `segments`, a table of
+//   p.segments.x^2 rgba entries over (f_b, f_e), row f_b (host/preintegration.h); unread
+//   without it).
 // With KL_LANES 1 the grids are sampled through sampling.clh and storage.clh (size_t indices, any
 // volume size); with more lanes the loads are gathered lane by lane with 32-bit indices (volumes
 // of fewer than 2^31 voxels and light values).
@@ -244,7 +247,7 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
 
 __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
                       __global const float* transfer, __global const uchar* occupancy,
-                      __global float4* image, RaycastParams p) {
+                      __global float4* image, RaycastParams p, __global const float* segments) {
     const int px0 = get_global_id(0) * KL_LANES, py = get_global_id(1);
     if (px0 >= p.image.x || py >= p.image.y)
         return;
@@ -290,6 +293,16 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
     // Samples sit at t0 + (i + 0.5) step whatever is skipped, so skipping never moves a sample.
     lanei i = 0;
     lanef tEnd = t1;
+#ifdef KL_PREINTEGRATED
+    // f at sample i - 1 where havePrev; the first sample of a ray (i = 0) is a constant segment.
+    lanef fPrev = 0.0f;
+    lanei havePrev = 0;
+#ifdef KL_SKIP_EMPTY
+    // Sample i - 1 lies in an empty brick (or before the visible box): a segment between two
+    // such samples is transparent (host/empty_space.h), one from a visible sample is not.
+    lanei prevEmpty = KL_TRUE;
+#endif
+#endif
 #ifdef KL_SKIP_EMPTY
     {
         // Start and stop at the tight box of the visible bricks.
@@ -298,6 +311,9 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
         const lanef vaz = (p.visibleLo.z - oz) * iz, vbz = (p.visibleHi.z - oz) * iz;
         const lanef vt0 = fmax(fmax(fmin(vax, vbx), fmin(vay, vby)), fmin(vaz, vbz));
         tEnd = fmin(t1, fmin(fmin(fmax(vax, vbx), fmax(vay, vby)), fmax(vaz, vbz)));
+#ifdef KL_PREINTEGRATED
+        tEnd = fmin(t1, tEnd + step); // the segment that leaves the last visible brick
+#endif
         if (p.visibleLo.w == 0.0f) // nothing visible at all
             tEnd = t0;
         i = max((lanei)(0), kl_convert_lanei_sat(ceil((vt0 - t0) / step - 0.5f)));
@@ -316,14 +332,19 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
         const lanef uz = (posz + h.z) * p.invSpacing.z;
         lanei work = active;
 #ifdef KL_SKIP_EMPTY
+        lanei occupied;
         {
             const float inv = 1.0f / (float)p.bricks.w;
             const lanei bx = clamp(kl_convert_lanei(ux * inv), 0, p.bricks.x - 1);
             const lanei by = clamp(kl_convert_lanei(uy * inv), 0, p.bricks.y - 1);
             const lanei bz = clamp(kl_convert_lanei(uz * inv), 0, p.bricks.z - 1);
             const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
-            const lanei occupied = kl_gather_occupancy(occupancy, bi) != 0;
+            occupied = kl_gather_occupancy(occupancy, bi) != 0;
+#ifdef KL_PREINTEGRATED
+            const lanei leap = active & !occupied & prevEmpty;
+#else
             const lanei leap = active & !occupied;
+#endif
             if (kl_any(leap)) {
                 // Leap to the first sample past this brick (at least one sample on).
                 const lanef lox = kl_convert_lanef(bx) * brick.x - h.x;
@@ -336,7 +357,12 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
                 const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
                 i = select(i, max(i, to), leap);
             }
+#ifdef KL_PREINTEGRATED
+            havePrev = havePrev & !leap;
+            work = active & !leap;
+#else
             work = active & occupied;
+#endif
         }
 #endif
         if (kl_any(work)) {
@@ -349,15 +375,59 @@ __kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID 
             const lanef w = x - kl_convert_lanef(i0);
             const lanei k = i0 * 4;
             const lanef alphaTf = mix(kl_gather(transfer, k + 3), kl_gather(transfer, k + 7), w);
+#ifndef KL_PREINTEGRATED
             const lanei shade = work & (alphaTf > 0.0f); // transparent: adds nothing
+#else
+            // M24: f_b at the previous sample, carried, or sampled again after a leap.
+            lanef fb = select(f, fPrev, havePrev);
+#ifdef KL_SKIP_EMPTY
+            const lanei refetch = work & !havePrev & (i > 0);
+            if (kl_any(refetch)) {
+                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
+                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
+                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
+                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
+            }
+            prevEmpty = select(prevEmpty, !occupied, work);
+#endif
+            fPrev = select(fPrev, f, work);
+            havePrev = havePrev | work;
+            // (K Delta0, C K Delta0) bilinear in the segment table at (f_b, f_e = f); where
+            // f_b == f the segment is constant: the plain sample (M21), exactly.
+            const int ns = p.segments.x;
+            const lanef xb = clamp(fb, 0.0f, 1.0f) * (float)(ns - 1);
+            const lanef xe = clamp(f, 0.0f, 1.0f) * (float)(ns - 1);
+            const lanei ib = min(kl_convert_lanei(xb), ns - 2);
+            const lanei ie = min(kl_convert_lanei(xe), ns - 2);
+            const lanef wb = xb - kl_convert_lanef(ib), we = xe - kl_convert_lanef(ie);
+            const lanei s0 = (ib * ns + ie) * 4, s1 = s0 + ns * 4;
+#define KL_SEGMENT(c)                                                                              \
+    mix(mix(kl_gather(segments, s0 + (c)), kl_gather(segments, s0 + 4 + (c)), we),                 \
+        mix(kl_gather(segments, s1 + (c)), kl_gather(segments, s1 + 4 + (c)), we), wb)
+            const lanef kSeg = KL_SEGMENT(3);
+            const lanei flat = fb == f;
+            const lanei shade = work & select(kSeg > 0.0f, alphaTf > 0.0f, flat);
+#endif
             if (kl_any(shade)) {
                 // M5 (transfer.clh's kl_log_transmittance, per lane).
-                const lanef logT =
-                    p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
-                const lanef alpha = -expm1(logT);
+                lanef logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
                 lanef cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
                 lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
                 lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+#ifdef KL_PREINTEGRATED
+                // alpha_seg = 1 - exp(-(Delta / Delta0) K Delta0), c_seg = (C K) / K.
+                const lanei segment = shade & !flat;
+                if (kl_any(segment)) {
+                    const lanef inv = 1.0f / select((lanef)(1.0f), kSeg, segment);
+                    logT = select(logT, -p.march.y * kSeg, segment);
+                    cr = select(cr, KL_SEGMENT(0) * inv, segment);
+                    cg = select(cg, KL_SEGMENT(1) * inv, segment);
+                    cb = select(cb, KL_SEGMENT(2) * inv, segment);
+                }
+#undef KL_SEGMENT
+#endif
+                const lanef alpha = -expm1(logT);
 #ifdef KL_CUE_GI
                 {
                     lanef lr, lg, lb;

@@ -167,6 +167,7 @@ const std::vector<Keyword>& renderKeywords() {
         {"early_termination", Keyword::Number, nullptr, &F::earlyTermination},
         {"light_storage", Keyword::Text, &F::lightStorage},
         {"shape_storage", Keyword::Text, &F::shapeStorage},
+        {"integration", Keyword::Text, &F::integration},
     };
     return keywords;
 }

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <string>
 
 namespace keylight::reference {
@@ -61,6 +63,66 @@ double localLight(const Scene& scene, const glm::dvec3& p, const glm::dvec3& fil
            fill.ks * std::pow(std::max(glm::dot(n, h), 0.0), fill.shininess);
 }
 
+// M24 directly: the mean extinction per reference step K Delta0 over [fb, fe] of the piecewise-
+// linear transfer function (the integral of kappa = -log(1 - alpha), alpha clamped as M5, divided
+// by fe - fb) and the kappa-weighted mean colour, integrated adaptively in double between the
+// table's entries (where kappa has kinks), with no table of segments. fb == fe: the plain sample.
+} // namespace
+
+Segment integrateSegment(const std::vector<glm::vec4>& table, double fb, double fe) {
+    fb = std::clamp(fb, 0.0, 1.0);
+    fe = std::clamp(fe, 0.0, 1.0);
+    if (fb == fe) {
+        const detail::Classification m = detail::classify(table, fb);
+        return {-detail::logTransmittancePerReferenceStep(m.alpha), m.color};
+    }
+    const double a = std::min(fb, fe), b = std::max(fb, fe);
+    // (kappa, C kappa) at f.
+    auto integrand = [&](double f) {
+        const detail::Classification m = detail::classify(table, f);
+        const double kappa = -detail::logTransmittancePerReferenceStep(m.alpha);
+        return glm::dvec4(m.color * kappa, kappa);
+    };
+    // 5-point Gauss-Legendre on [u, v].
+    auto gauss = [&](double u, double v) {
+        static const double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
+                                    -0.9061798459386640, 0.9061798459386640};
+        static const double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                                    0.2369268850561891, 0.2369268850561891};
+        glm::dvec4 sum(0.0);
+        for (int q = 0; q < 5; ++q)
+            sum += w[q] * integrand(0.5 * (u + v) + 0.5 * (v - u) * x[q]);
+        return 0.5 * (v - u) * sum;
+    };
+    // Halves until the two halves agree with the whole to 1e-13 per unit of f.
+    std::function<glm::dvec4(double, double, glm::dvec4, int)> adapt =
+        [&](double u, double v, glm::dvec4 whole, int depth) {
+            const double m = 0.5 * (u + v);
+            const glm::dvec4 left = gauss(u, m), right = gauss(m, v);
+            const glm::dvec4 d = left + right - whole;
+            const double err = std::max(std::max(std::abs(d.x), std::abs(d.y)),
+                                        std::max(std::abs(d.z), std::abs(d.w)));
+            if (depth >= 40 || err <= 1e-13 * (v - u))
+                return left + right;
+            return adapt(u, m, left, depth + 1) + adapt(m, v, right, depth + 1);
+        };
+    const int n = int(table.size());
+    const double h = 1.0 / double(n - 1);
+    glm::dvec4 sum(0.0);
+    for (double u = a; u < b;) {
+        const double next = std::min(b, (std::floor(u / h + 1e-12) + 1.0) * h);
+        const double v = next > u ? next : b;
+        sum += adapt(u, v, gauss(u, v), 0);
+        u = v;
+    }
+    const double kappa = sum.w / (b - a);
+    if (!(sum.w > 0.0))
+        return {0.0, detail::classify(table, fb).color};
+    return {kappa, glm::dvec3(sum) / sum.w};
+}
+
+namespace {
+
 glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& fillPosition) {
     const RenderParams& params = scene.params;
     double t0, t1;
@@ -73,22 +135,36 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
     const double referenceStep = scene.volume.referenceStep();
     const double delta = params.stepScale * referenceStep;
     const double phaseFactor = phase(params.phaseG, glm::dot(scene.omega, -ray.direction));
+    const bool preintegrated = params.integration == Integration::Preintegrated;
     glm::dvec3 colour(0.0);
     double transmittance = 1.0;
+    // M24: f at the previous sample; the first segment of a ray (no previous sample) is constant.
+    std::optional<double> previous;
     for (long k = 0;; ++k) {
         const double t = t0 + (double(k) + 0.5) * delta;
         if (!(t < t1))
             break;
         const glm::dvec3 p = ray.origin + t * ray.direction;
-        if (!detail::insideBox(p, scene.data.halfExtent))
+        if (!detail::insideBox(p, scene.data.halfExtent)) {
+            previous.reset();
             continue; // empty outside the box (M3)
-        const detail::Classification m =
-            detail::classify(scene.table, detail::sampleScalar(scene.volume, scene.data, p));
-        const double alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
+        }
+        const double f = detail::sampleScalar(scene.volume, scene.data, p);
+        double alpha;
+        glm::dvec3 c;
+        if (preintegrated) {
+            const Segment segment = integrateSegment(scene.table, previous.value_or(f), f);
+            alpha = -std::expm1(-(delta / referenceStep) * segment.kappa);
+            c = segment.color;
+        } else {
+            const detail::Classification m = detail::classify(scene.table, f);
+            alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
+            c = m.color;
+        }
+        previous = f;
         if (alpha == 0.0)
             continue;
 
-        glm::dvec3 c = m.color;
         if (scene.cues.lightVolume) {
             const glm::dvec3 light = detail::trilinear<glm::dvec3>(
                 detail::trilinearCorners(scene.light, p), [&](int x, int y, int z) {

@@ -24,7 +24,16 @@ LightVolume lightVolume(const Volume& volume, const std::vector<glm::vec4>& tfTa
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads = 0);
 
-/// Renders one frame (M17-M23); threads = 0 uses all hardware threads. params.lightStorage and
+/// M24's segment from f_b to f_e, integrated directly (no table): kappa is K Delta0, the mean
+/// over [f_b, f_e] of -ln(1 - alpha) (alpha clamped as M5), color the kappa-weighted mean colour
+/// (C_tf(f_b) where the integral is 0). f_b == f_e: the plain sample.
+struct Segment {
+    double kappa;
+    glm::dvec3 color;
+};
+Segment integrateSegment(const std::vector<glm::vec4>& tfTable, double fb, double fe);
+
+/// Renders one frame (M17-M23, and M24 with params.integration); threads = 0 uses all hardware threads. params.lightStorage and
 /// shapeStorage are ignored: the reference stays in double precision, the ground truth that the
 /// OpenCL renderer's half and 8-bit storage are measured against (docs/model.md).
 Image render(const Volume& volume, const std::vector<glm::vec4>& tfTable,

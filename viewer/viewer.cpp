@@ -901,6 +901,11 @@ private:
                 p.light.scale = value;
         }
         sliderD("step", p.stepScale, 0.125, 4.0, "%.3f", true);
+        bool preintegrated = p.integration == Integration::Preintegrated;
+        if (ImGui::Checkbox("pre-integrated", &preintegrated))
+            p.integration = preintegrated ? Integration::Preintegrated : Integration::Riemann;
+        if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("integrate the transfer function between samples (METHOD M24)");
         double bg[3] = {p.background.x, p.background.y, p.background.z};
         float bgf[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
         if (ImGui::ColorEdit3("background", bgf))

@@ -12,7 +12,9 @@ set(variants
   "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF -DKL_USE_IMAGES"
   "-DKL_LANES=1 -DKL_SKIP_EMPTY"
-  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY")
+  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PREINTEGRATED -DKL_SKIP_EMPTY"
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PREINTEGRATED -DKL_SKIP_EMPTY -DKL_USE_IMAGES")
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
   if(NOT name MATCHES "\\.cl$")
@@ -40,6 +42,7 @@ add_executable(kernel_tests
   light_volume_test.cpp
   light_blur_test.cpp
   raycast_test.cpp
+  preintegration_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp)
@@ -52,7 +55,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast recompute skip storage storage-half-g)
+  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()

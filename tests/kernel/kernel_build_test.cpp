@@ -20,7 +20,9 @@ TEST_CASE("every kernel variant builds on the device", "[build]") {
                                                "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_HALF "
                                                "-DKL_SHAPE_HALF",
                                                "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE "
-                                               "-DKL_SHAPE_BYTE"};
+                                               "-DKL_SHAPE_BYTE",
+                                               "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O "
+                                               "-DKL_PREINTEGRATED -DKL_SKIP_EMPTY"};
     int built = 0, files = 0;
     for (const auto& [name, source] : embeddedKernelSources()) {
         if (name.size() < 3 || name.substr(name.size() - 3) != ".cl")

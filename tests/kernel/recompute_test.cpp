@@ -106,6 +106,35 @@ TEST_CASE("each change recomputes only what the table says", "[recompute]") {
     expectDelta("transfer function: upload, light sweep and ray cast", c,
                 {0, 1, slices, slices, 1, 2});
 
+    // M24's segment table joins the transfer-function row: built on the first pre-integrated
+    // frame after a change (one build, one upload), not for a camera move or a Riemann frame.
+    auto tables = [&] { return ctx->enqueues("preintegration"); };
+    std::uint64_t t = tables();
+    c = counts(*ctx);
+    p.integration = Integration::Preintegrated;
+    renderer.render(p);
+    p.camera.azimuthDeg += 10;
+    renderer.render(p);
+    expectDelta("pre-integration on, camera move: one table upload, ray cast only", c,
+                {0, 0, 0, 0, 2, 1});
+    CHECK(tables() - t == 1);
+    t = tables();
+    c = counts(*ctx);
+    renderer.setTransferFunction(test::rampTf({1, 1, 1}, {0.2, 0.5, 1}, 0.1, 0.8));
+    renderer.render(p);
+    expectDelta("transfer function, pre-integrated: three uploads, light sweep and ray cast", c,
+                {0, 1, slices, slices, 1, 3});
+    CHECK(tables() - t == 1);
+    t = tables();
+    c = counts(*ctx);
+    p.integration = Integration::Riemann;
+    renderer.render(p);
+    p.integration = Integration::Preintegrated;
+    renderer.render(p);
+    expectDelta("integration switched off and on: ray cast only", c, {0, 0, 0, 0, 2, 0});
+    CHECK(tables() - t == 0);
+    p.integration = Integration::Riemann;
+
     c = counts(*ctx);
     p.light.scale = 0.5; // 10 slices along x
     renderer.render(p);

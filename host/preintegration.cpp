@@ -1,0 +1,134 @@
+#include "host/preintegration.h"
+
+#include "common/error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace keylight {
+
+namespace {
+
+constexpr double kMinTransmittance = 1e-7; // M5: alpha clamped to 1 - 1e-7
+
+struct Integrals {
+    double kappa = 0.0;  // integral of kappa
+    glm::dvec3 colour{}; // integral of C_tf * kappa
+};
+
+// kappa and C_tf * kappa over [u, v] inside one table interval, where y = 1 - alpha and C_tf are
+// linear: y from yu to yv, C from cu to cv. y >= kMinTransmittance throughout (the caller
+// splits at the clamp). With y = yu + B (f - u): the integral of -ln y is (F(yv) - F(yu)) / B,
+// F(y) = y - y ln y, and of (f - u) (-ln y) is (G(yv) - G(yu)) / B^2,
+// G(y) = -(y^2/2 ln y - y^2/4) + yu (y ln y - y). Where y hardly changes the differences cancel:
+// 4-point Gauss-Legendre instead (the integrand is then smooth to machine precision).
+Integrals unclampedPiece(double u, double v, double yu, double yv, glm::dvec3 cu, glm::dvec3 cv) {
+    Integrals out;
+    const double length = v - u;
+    if (length <= 0.0)
+        return out;
+    const glm::dvec3 slope = (cv - cu) / length;
+    if (std::abs(yv - yu) < 1e-2 * std::min(yu, yv)) {
+        static const double x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                    0.8611363115940526};
+        static const double w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                    0.3478548451374538};
+        for (int q = 0; q < 4; ++q) {
+            const double s = 0.5 * (x[q] + 1.0); // in [0, 1]
+            const double kappa = -std::log(yu + (yv - yu) * s);
+            const double weight = 0.5 * w[q] * length;
+            out.kappa += weight * kappa;
+            out.colour += weight * kappa * (cu + (cv - cu) * s);
+        }
+        return out;
+    }
+    const double b = (yv - yu) / length;
+    auto f = [](double y) { return y - y * std::log(y); };
+    auto g = [yu](double y) {
+        const double ln = std::log(y);
+        return -(0.5 * y * y * ln - 0.25 * y * y) + yu * (y * ln - y);
+    };
+    out.kappa = (f(yv) - f(yu)) / b;
+    out.colour = cu * out.kappa + slope * ((g(yv) - g(yu)) / (b * b));
+    return out;
+}
+
+// The integrals over [u, v] inside table interval [t0, t1] with end entries e0, e1.
+Integrals piece(double u, double v, double t0, double t1, glm::dvec4 e0, glm::dvec4 e1) {
+    auto at = [&](double f) {
+        const double w = (f - t0) / (t1 - t0);
+        return (1.0 - w) * e0 + w * e1;
+    };
+    const glm::dvec4 a = at(u), b = at(v);
+    const double ya = 1.0 - std::clamp(a.w, 0.0, 1.0), yb = 1.0 - std::clamp(b.w, 0.0, 1.0);
+    const double lnMin = -std::log(kMinTransmittance);
+    auto clamped = [&](double p, double q, glm::dvec3 cp, glm::dvec3 cq) {
+        Integrals c;
+        c.kappa = lnMin * (q - p);
+        c.colour = lnMin * (q - p) * 0.5 * (cp + cq);
+        return c;
+    };
+    if (ya >= kMinTransmittance && yb >= kMinTransmittance)
+        return unclampedPiece(u, v, ya, yb, glm::dvec3(a), glm::dvec3(b));
+    if (ya <= kMinTransmittance && yb <= kMinTransmittance)
+        return clamped(u, v, glm::dvec3(a), glm::dvec3(b));
+    // y crosses the clamp at m: one side clamped, the other not.
+    const double m = u + (v - u) * (kMinTransmittance - ya) / (yb - ya);
+    const glm::dvec4 cm = at(m);
+    Integrals first, second;
+    if (ya > kMinTransmittance) {
+        first = unclampedPiece(u, m, ya, kMinTransmittance, glm::dvec3(a), glm::dvec3(cm));
+        second = clamped(m, v, glm::dvec3(cm), glm::dvec3(b));
+    } else {
+        first = clamped(u, m, glm::dvec3(a), glm::dvec3(cm));
+        second = unclampedPiece(m, v, kMinTransmittance, yb, glm::dvec3(cm), glm::dvec3(b));
+    }
+    return {first.kappa + second.kappa, first.colour + second.colour};
+}
+
+} // namespace
+
+std::vector<glm::vec4> segmentTable(const std::vector<glm::vec4>& table, int n) {
+    const int entries = int(table.size());
+    if (entries < 2 || n < 2)
+        throw Error("segmentTable: needs at least 2 transfer entries and 2 table entries, got " +
+                    std::to_string(entries) + " and " + std::to_string(n));
+    const double h = 1.0 / double(entries - 1);
+    // Prefix integrals from 0 to each transfer entry, then to each table node.
+    std::vector<Integrals> atEntry(entries);
+    for (int j = 0; j + 1 < entries; ++j) {
+        const Integrals p = piece(j * h, (j + 1) * h, j * h, (j + 1) * h, glm::dvec4(table[j]),
+                                  glm::dvec4(table[j + 1]));
+        atEntry[j + 1] = {atEntry[j].kappa + p.kappa, atEntry[j].colour + p.colour};
+    }
+    std::vector<Integrals> prefix(n);
+    std::vector<glm::dvec4> diagonal(n); // (C kappa, kappa) at the nodes
+    for (int i = 0; i < n; ++i) {
+        const double x = double(i) / double(n - 1);
+        const int j = std::min(int(std::floor(x / h)), entries - 2);
+        const Integrals p =
+            piece(j * h, x, j * h, (j + 1) * h, glm::dvec4(table[j]), glm::dvec4(table[j + 1]));
+        prefix[i] = {atEntry[j].kappa + p.kappa, atEntry[j].colour + p.colour};
+        const double w = (x - j * h) / h;
+        const glm::dvec4 e = (1.0 - w) * glm::dvec4(table[j]) + w * glm::dvec4(table[j + 1]);
+        const double kappa = -std::log1p(-std::min(std::max(e.w, 0.0), 1.0 - kMinTransmittance));
+        diagonal[i] = glm::dvec4(glm::dvec3(e) * kappa, kappa);
+    }
+    std::vector<glm::vec4> out(std::size_t(n) * std::size_t(n));
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            glm::dvec4 e;
+            if (i == j) {
+                e = diagonal[i];
+            } else {
+                const double span = double(j - i) / double(n - 1);
+                e = glm::dvec4((prefix[j].colour - prefix[i].colour) / span,
+                               (prefix[j].kappa - prefix[i].kappa) / span);
+            }
+            out[std::size_t(i) * n + j] = glm::vec4(e);
+        }
+    return out;
+}
+
+} // namespace keylight

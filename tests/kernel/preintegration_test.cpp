@@ -1,0 +1,262 @@
+// Pre-integrated segments (METHOD.md M24) in both renderers: the segment table against the
+// reference's direct integral, equality with the plain sample where the data is constant, a
+// segment of constant kappa against the closed form, and a thin sphere shell that a step-1
+// Riemann march misses and pre-integration does not.
+#include "host/preintegration.h"
+#include "host/renderer.h"
+#include "reference/reference_renderer.h"
+#include "tests/support/cl_fixture.h"
+#include "tests/support/volumes.h"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+using namespace keylight;
+
+namespace {
+
+// The kernel's lookup (raycast.cl, KL_PREINTEGRATED) in double: bilinear in the table at
+// (f_b, f_e); returns (C K, K).
+glm::dvec4 lookup(const std::vector<glm::vec4>& table, int n, double fb, double fe) {
+    const double xb = std::clamp(fb, 0.0, 1.0) * (n - 1), xe = std::clamp(fe, 0.0, 1.0) * (n - 1);
+    const int ib = std::min(int(xb), n - 2), ie = std::min(int(xe), n - 2);
+    const double wb = xb - ib, we = xe - ie;
+    auto at = [&](int i, int j) { return glm::dvec4(table[std::size_t(i) * n + j]); };
+    const glm::dvec4 r0 = (1 - we) * at(ib, ie) + we * at(ib, ie + 1);
+    const glm::dvec4 r1 = (1 - we) * at(ib + 1, ie) + we * at(ib + 1, ie + 1);
+    return (1 - wb) * r0 + wb * r1;
+}
+
+// Max over segment pairs of |alpha_seg| and |alpha_seg * c_seg| differences (Delta = Delta0)
+// between the table of n entries and the reference's direct integral.
+struct TableError {
+    double alpha = 0, premultiplied = 0;
+};
+TableError tableError(const std::vector<glm::vec4>& tf, const std::vector<glm::vec4>& table,
+                      int n) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    TableError e;
+    for (int q = 0; q < 6000; ++q) {
+        // Half anywhere, half within 8 transfer entries of the diagonal (where the steep parts
+        // of kappa are not averaged away).
+        const double fb = u(rng);
+        const double fe =
+            q % 2 ? u(rng) : std::clamp(fb + (u(rng) - 0.5) * 16.0 / 1023.0, 0.0, 1.0);
+        if (fb == fe)
+            continue;
+        const glm::dvec4 t = lookup(table, n, fb, fe);
+        const reference::Segment r = reference::integrateSegment(tf, fb, fe);
+        const double at = -std::expm1(-t.w), ar = -std::expm1(-r.kappa);
+        const glm::dvec3 ct = t.w > 0 ? glm::dvec3(t) / t.w : glm::dvec3(0.0);
+        e.alpha = std::max(e.alpha, std::abs(at - ar));
+        for (int c = 0; c < 3; ++c)
+            e.premultiplied = std::max(e.premultiplied, std::abs(at * ct[c] - ar * r.color[c]));
+    }
+    return e;
+}
+
+double maxAbs(const Image& a, const Image& b) {
+    double m = 0;
+    for (std::size_t i = 0; i < a.rgb.size(); ++i)
+        m = std::max(m, double(std::abs(a.rgb[i] - b.rgb[i])));
+    return m;
+}
+
+RenderParams shadingOne(bool preintegrated) {
+    RenderParams p;
+    p.mode = Mode::Local; // k_a = 1 alone: the shading is exactly 1
+    p.fill.ka = 1.0;
+    p.fill.kd = 0.0;
+    p.fill.ks = 0.0;
+    p.camera.azimuthDeg = 0.0; // looking along -x
+    p.camera.elevationDeg = 0.0;
+    p.camera.orthographic = true;
+    p.earlyTermination = 0.0;
+    p.integration = preintegrated ? Integration::Preintegrated : Integration::Riemann;
+    return p;
+}
+
+} // namespace
+
+TEST_CASE("the segment table matches the reference's direct integral", "[preintegration]") {
+    // The table size is chosen by this measurement (docs/model.md): error against the direct
+    // integral, memory, build time. At the chosen size the error must stay within the bound of
+    // bilinear interpolation over cells of h = 1 / (n - 1): |d alpha| <= h * L, L the largest
+    // slope of kappa = -ln(1 - alpha) on a transfer interval (kappa's change across a cell of
+    // the table), capped at 1.
+    for (const std::string name : {"scene", "ct-bone", "bonsai"}) {
+        const std::vector<glm::vec4> tf =
+            builtinTransferFunction(name).table(kTransferTableSize, {0.0, 1.0});
+        double slope = 0;
+        for (std::size_t j = 0; j + 1 < tf.size(); ++j) {
+            auto kappa = [](double a) { return -std::log(std::max(1.0 - a, 1e-7)); };
+            slope = std::max(slope,
+                             std::abs(kappa(tf[j + 1].w) - kappa(tf[j].w)) * double(tf.size() - 1));
+        }
+        for (int n : {128, 256, 512, 1024}) {
+            const auto start = std::chrono::steady_clock::now();
+            const std::vector<glm::vec4> table = segmentTable(tf, n);
+            const double ms =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                    .count();
+            const TableError e = tableError(tf, table, n);
+            std::printf("segment table %-8s n %4d: %6.2f MiB, build %7.2f ms, max |d alpha| "
+                        "%.3g, max |d alpha c| %.3g\n",
+                        name.c_str(), n, double(table.size() * sizeof(glm::vec4)) / (1 << 20), ms,
+                        e.alpha, e.premultiplied);
+            if (n == kSegmentTableSize) {
+                INFO(name << ": kappa slope " << slope);
+                CHECK(e.alpha <= std::min(1.0, slope / double(n - 1)));
+                CHECK(e.premultiplied <= std::min(1.0, slope / double(n - 1)));
+            }
+        }
+        // At the transfer table's own nodes the table is the direct integral (float rounding).
+        const std::vector<glm::vec4> table = segmentTable(tf, kSegmentTableSize);
+        for (int i = 0; i < kSegmentTableSize; i += 37)
+            for (int j = 0; j < kSegmentTableSize; j += 41) {
+                if (i == j)
+                    continue;
+                const double fb = double(i) / (kSegmentTableSize - 1);
+                const double fe = double(j) / (kSegmentTableSize - 1);
+                const reference::Segment r = reference::integrateSegment(tf, fb, fe);
+                const glm::vec4 t = table[std::size_t(i) * kSegmentTableSize + j];
+                INFO(name << " node (" << i << ", " << j << ")");
+                REQUIRE(t.w == Approx(r.kappa).epsilon(1e-5).margin(1e-6));
+                for (int c = 0; c < 3; ++c)
+                    REQUIRE(t[c] == Approx(r.kappa * r.color[c]).epsilon(1e-5).margin(1e-6));
+            }
+    }
+}
+
+TEST_CASE("where the data is constant the pre-integrated image is the plain one",
+          "[preintegration]") {
+    // f constant along every ray: each segment has f_b = f_e, which M24 makes the plain sample
+    // of M21, so both integrations give the same image, in every mode, skipping on and off.
+    const Volume v =
+        test::volumeFrom({14, 12, 10}, {1, 0.8, 1.3}, [](int, int, int) { return 0.6f; });
+    const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.5);
+    Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
+    for (bool skip : {true, false}) {
+        renderer.setEmptySpaceSkipping(skip);
+        for (Mode mode : allModes()) {
+            RenderParams p;
+            p.mode = mode;
+            p.width = 23;
+            p.height = 17;
+            p.stepScale = 1.0;
+            p.camera.azimuthDeg = 35;
+            p.earlyTermination = 0.0;
+            const Image riemann = renderer.render(p);
+            p.integration = Integration::Preintegrated;
+            const Image pre = renderer.render(p);
+            INFO(modeName(mode) << " skip " << skip);
+            // Exactly on buffers; an image sampler's blend of equal corners may differ from
+            // them in the last bit, so f_b = f_e can fail there by an ulp.
+            CHECK(maxAbs(riemann, pre) <= (renderer.context().usesImages() ? 1e-6 : 0.0));
+            if (skip) {
+                p.integration = Integration::Riemann;
+                const Image refRiemann = reference::render(v, renderer.transferTable(), p);
+                p.integration = Integration::Preintegrated;
+                const Image refPre = reference::render(v, renderer.transferTable(), p);
+                // The reference's trilinear weights sum to 1 only up to rounding.
+                CHECK(maxAbs(refRiemann, refPre) <= 1e-12);
+            }
+        }
+    }
+}
+
+TEST_CASE("a segment of constant kappa matches the closed form", "[preintegration]") {
+    // f rises linearly along x; alpha is constant (kappa constant) and C_tf linear in f, so a
+    // segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and c_seg = C_tf at the mean of
+    // f_b and f_e; the first segment of a ray is the plain sample at its first point.
+    const double alpha = 0.3;
+    const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0}, background{0.1, 0.2, 0.3};
+    const int nx = 16;
+    auto value = [](double i) { return 0.1 + 0.05 * i; };
+    const Volume v =
+        test::volumeFrom({nx, 8, 8}, {1, 1, 1}, [&](int x, int, int) { return float(value(x)); });
+    const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
+    Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
+    for (double step : {1.0, 0.7, 2.5}) {
+        RenderParams p = shadingOne(true);
+        p.width = p.height = 1; // the ray through the centre, along -x from x = +8
+        p.stepScale = step;
+        p.background = background;
+        auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
+        const double a = 1.0 - std::pow(1.0 - alpha, step);
+        glm::dvec3 want(0.0);
+        double t = 1.0, previous = 0.0;
+        for (int k = 0; (k + 0.5) * step < nx; ++k) {
+            const double fe = f(nx - (k + 0.5) * step); // data cell coordinate of the sample
+            const double fb = k == 0 ? fe : previous;
+            const double mean = std::clamp(0.5 * (fb + fe), 0.0, 1.0);
+            want += t * a * (c0 + (c1 - c0) * mean);
+            t *= 1.0 - a;
+            previous = fe;
+        }
+        want += t * background;
+        const Image gpu = renderer.render(p);
+        const Image ref = reference::render(v, renderer.transferTable(), p);
+        INFO("step " << step);
+        for (int ch = 0; ch < 3; ++ch) {
+            CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(2e-5));
+            CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6)); // a float image
+        }
+    }
+}
+
+TEST_CASE("a thin sphere shell: a step-1 Riemann march misses it, pre-integration does not",
+          "[preintegration]") {
+    // f = f0 + s (r - r0) around the volume centre, s = 0.05 per voxel; the transfer function is
+    // a triangle of opacity (peak 0.9, base 10 table entries wide, on table nodes), so the shell
+    // is about 0.2 voxels thick. The ray through the centre crosses it twice along the radius:
+    // optical depth per crossing tau = (w I) / (s dr/dt), I = 1 + (1 - a) ln(1 - a) / a for the
+    // triangle, and the pixel (white shell, black background, shading 1) is 1 - exp(-2 tau).
+    const double h = 1.0 / (kTransferTableSize - 1), f0 = 512 * h, w = 10 * h, a = 0.9, s = 0.05;
+    TransferFunction tf;
+    tf.name = "thin shell";
+    tf.domain = TfDomain::Normalized;
+    tf.colors = {{0.0, {1, 1, 1}}, {1.0, {1, 1, 1}}};
+    tf.opacity = {{0.0, 0.0}, {f0 - 0.5 * w, 0.0}, {f0, a}, {f0 + 0.5 * w, 0.0}, {1.0, 0.0}};
+    const double integral = w * (1.0 + (1.0 - a) * std::log(1.0 - a) / a);
+    int riemannMisses = 0, radii = 0;
+    double worstPre = 0, worstRef = 0;
+    for (double r0 = 10.0; r0 < 10.95; r0 += 0.1) {
+        const int n = 40;
+        const Volume v = test::volumeFrom({n, n, n}, {1, 1, 1}, [&](int x, int y, int z) {
+            const glm::dvec3 d = glm::dvec3(x, y, z) + 0.5 - 0.5 * n;
+            return float(std::clamp(f0 + s * (glm::length(d) - r0), 0.0, 1.0));
+        });
+        // The centre ray runs between the voxel rows at y, z = +-0.5: r = sqrt(x^2 + 0.5).
+        const double drdt = r0 / std::sqrt(r0 * r0 + 0.5);
+        const double want = 1.0 - std::exp(-2.0 * integral / (s * drdt));
+        Renderer renderer(test::testContext(), v, tf);
+        test::applyTestVariant(renderer);
+        RenderParams p = shadingOne(false);
+        p.width = p.height = 1;
+        p.stepScale = 1.0;
+        p.background = {0, 0, 0};
+        const double riemann = renderer.render(p).pixel(0, 0)[0];
+        p.integration = Integration::Preintegrated;
+        const double pre = renderer.render(p).pixel(0, 0)[0];
+        const double ref = reference::render(v, renderer.transferTable(), p).pixel(0, 0)[0];
+        std::printf("shell r0 %.1f: analytic %.4f  riemann %.4f  pre-integrated %.4f  reference "
+                    "%.4f\n",
+                    r0, want, riemann, pre, ref);
+        riemannMisses += std::abs(riemann - want) > 0.1;
+        worstPre = std::max(worstPre, std::abs(pre - want));
+        worstRef = std::max(worstRef, std::abs(ref - want));
+        ++radii;
+    }
+    CHECK(radii == 10);
+    CHECK(worstPre <= 0.01);
+    CHECK(worstRef <= 0.01);
+    CHECK(riemannMisses >= 5);
+}
