@@ -17,6 +17,7 @@ struct BenchFlags {
     bool quick = false;
     bool smoke = false;
     std::string only;
+    std::string integration = "riemann";
     DeviceFlags deviceFlags;
 };
 
@@ -44,6 +45,11 @@ void runBench(const BenchFlags& f) {
     }
     o.device = f.deviceFlags.device;
     o.sampling = f.deviceFlags.samplingPath();
+    if (auto integration = parseIntegration(f.integration))
+        o.integration = *integration;
+    else
+        throw InputError("--integration '" + f.integration +
+                         "': expected preintegrated or riemann");
     bench::run(o);
 }
 
@@ -67,6 +73,10 @@ void addBenchCommand(CLI::App& app) {
         "--only", f->only,
         "Comma-separated parts: table1,latency,error,scaling,ceiling,storage,popping,peers "
         "(default all)");
+    cmd->add_option("--integration", f->integration,
+                    "Ray integration of Table 1's frames: riemann or preintegrated (the error "
+                    "part measures both)")
+        ->capture_default_str();
     f->deviceFlags.add(*cmd);
     cmd->callback([f] { runBench(*f); });
 }

@@ -2,6 +2,7 @@
 // `keylight bench`: the benchmarks as a program (issue 4). Medians of repeated frames after
 // warm-up, from OpenCL profiling events and the wall clock; results as JSON, CSV, PNG plots and
 // printed tables. docs/benchmarks.md explains each part.
+#include "common/params.h"
 #include "host/device.h"
 
 #include <filesystem>
@@ -30,6 +31,7 @@ struct Options {
     std::vector<Part> parts = allParts();
     std::string device; ///< as for `keylight render --device`
     SamplingPath sampling = SamplingPath::Auto;
+    Integration integration = Integration::Riemann; ///< Table 1's frames (--integration)
 };
 
 /// Runs the chosen parts; tables go to stdout, progress to stderr, files under options.out.

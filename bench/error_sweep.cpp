@@ -23,11 +23,14 @@ const double kScales[] = {1.0, 0.5, 0.25};
 const double kTerminations[] = {0.0, 1e-3, 1e-2, 5e-2};
 constexpr double kReferenceStep = 0.125; // E2: step <= Delta0 / 8, light scale 1, no termination
 constexpr double kGoodPsnr = 40.0;       // the error a suggested default must stay within
+// The pre-integration axis (M24): every step and light scale at the default early termination.
+constexpr double kPreintegratedTermination = 1e-3;
 
 struct Point {
     double step = 0, scale = 0, termination = 0;
     Mode mode = Mode::GI_L_O;
     Storage lightStorage = Storage::Float, shapeStorage = Storage::Float;
+    Integration integration = Integration::Riemann;
     double raycastMs = 0, lightMs = 0;
     DiffMetrics metrics;
     bool front = false;
@@ -41,6 +44,7 @@ nlohmann::json pointJson(const Point& p, bool storage) {
             {"light_storage", storageName(p.lightStorage)},
             {"shape_storage",
              noShape ? nlohmann::json(nullptr) : nlohmann::json(storageName(p.shapeStorage))},
+            {"integration", integrationName(p.integration)},
             {"step", p.step},
             {"light_scale", p.scale},
             {"early_termination", p.termination},
@@ -60,6 +64,7 @@ std::vector<std::string> pointRow(const std::string& volume, const Point& p, boo
             modeName(p.mode),
             storageName(p.lightStorage),
             noShape ? "-" : storageName(p.shapeStorage),
+            integrationName(p.integration),
             format("%g", p.step),
             format("%g", p.scale),
             format("%g", p.termination),
@@ -182,11 +187,18 @@ void markFront(std::vector<Point>& points) {
 
 bool isDefault(const Point& p) {
     const RenderParams d;
-    return p.step == d.stepScale && p.scale == d.light.scale && p.termination == d.earlyTermination;
+    return p.step == d.stepScale && p.scale == d.light.scale &&
+           p.termination == d.earlyTermination && p.integration == d.integration;
 }
 
 std::string pointName(const Point& p) {
-    return format("step %g, light scale %g, early termination %g", p.step, p.scale, p.termination);
+    return format("step %g, light scale %g, early termination %g, %s", p.step, p.scale,
+                  p.termination, integrationName(p.integration));
+}
+
+// The key of a grid point across volumes: "step/scale/ET/integration".
+std::string pointKey(const Point& p) {
+    return format("%g/%g/%g/%s", p.step, p.scale, p.termination, integrationName(p.integration));
 }
 
 // The cheapest front point within kGoodPsnr; else the most accurate point.
@@ -255,10 +267,30 @@ void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& po
             series.rgb = colours[s];
             series.marker = markers[e];
             for (const auto& p : points)
-                if (p.scale == kScales[s] && p.termination == kTerminations[e])
+                if (p.scale == kScales[s] && p.termination == kTerminations[e] &&
+                    p.integration == Integration::Riemann)
                     series.points.push_back({p.frameMs(), std::min(p.metrics.psnr, 200.0)});
             spec.series.push_back(series);
         }
+    // The pre-integration axis: a line through the steps per light scale.
+    for (int s = 0; s < 3; ++s) {
+        PlotSeries series;
+        series.name =
+            format("pre-integrated, light %g, ET %g", kScales[s], kPreintegratedTermination);
+        series.rgb = colours[s];
+        series.line = true;
+        series.marker = Marker::Triangle;
+        std::vector<const Point*> pre;
+        for (const auto& p : points)
+            if (p.scale == kScales[s] && p.integration == Integration::Preintegrated)
+                pre.push_back(&p);
+        std::sort(pre.begin(), pre.end(), // step by step, coarse to fine
+                  [](const Point* a, const Point* b) { return a->step > b->step; });
+        for (const Point* p : pre)
+            series.points.push_back({p->frameMs(), std::min(p->metrics.psnr, 200.0)});
+        if (!series.points.empty())
+            spec.series.push_back(series);
+    }
     PlotSeries front;
     front.name = "Pareto front";
     front.line = true;
@@ -287,6 +319,7 @@ void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& po
         spec.notes.push_back(format("  (cheapest front point >= %g dB)", kGoodPsnr));
     }
     spec.notes.push_back("colour: light scale; marker: ET");
+    spec.notes.push_back("lines: pre-integrated (M24)");
     spec.notes.push_back("step 2..1/8 x Delta0 along each");
     writePlot(bench.path("error_" + bv.key + ".png"), spec);
 }
@@ -350,37 +383,45 @@ nlohmann::json runErrorSweep(Bench& bench) {
         Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
         std::vector<Point> points;
         int n = 0;
-        for (double scale : kScales)
-            for (double step : kSteps)
-                for (double et : kTerminations) {
-                    ++n;
-                    bench.progress(format("%s: point %d/60 (step %g, light scale %g, ET %g)",
-                                          bv.key.c_str(), n, step, scale, et));
-                    Point pt;
-                    pt.step = step;
-                    pt.scale = scale;
-                    pt.termination = et;
-                    RenderParams p = base;
-                    p.stepScale = step;
-                    p.light.scale = scale;
-                    p.earlyTermination = et;
-                    std::vector<double> ray, light;
-                    Image image;
-                    for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
-                        renderer.setTransferFunction(bv.tf); // a fresh light sweep each frame
-                        const FrameTime ft = timeFrame(renderer, p, &image);
-                        if (i < bench.warmups())
+        const int total = 3 * 5 * 4 + 3 * 5;
+        for (Integration integration : {Integration::Riemann, Integration::Preintegrated})
+            for (double scale : kScales)
+                for (double step : kSteps)
+                    for (double et : kTerminations) {
+                        if (integration == Integration::Preintegrated &&
+                            et != kPreintegratedTermination)
                             continue;
-                        ray.push_back(ft.stages.raycast);
-                        light.push_back(ft.stages.light);
+                        ++n;
+                        bench.progress(format(
+                            "%s: point %d/%d (step %g, light scale %g, ET %g, %s)", bv.key.c_str(),
+                            n, total, step, scale, et, integrationName(integration)));
+                        Point pt;
+                        pt.step = step;
+                        pt.scale = scale;
+                        pt.termination = et;
+                        pt.integration = integration;
+                        RenderParams p = base;
+                        p.stepScale = step;
+                        p.light.scale = scale;
+                        p.earlyTermination = et;
+                        p.integration = integration;
+                        std::vector<double> ray, light;
+                        Image image;
+                        for (int i = 0; i < bench.warmups() + bench.reps(); ++i) {
+                            renderer.setTransferFunction(bv.tf); // a fresh light sweep each frame
+                            const FrameTime ft = timeFrame(renderer, p, &image);
+                            if (i < bench.warmups())
+                                continue;
+                            ray.push_back(ft.stages.raycast);
+                            light.push_back(ft.stages.light);
+                        }
+                        pt.raycastMs = median(ray);
+                        pt.lightMs = median(light);
+                        pt.metrics = compareImages(reference, image);
+                        if (isDefault(pt)) // what the default looks like beside the truth
+                            writeImage(bench.path("error_" + bv.key + "_default.png"), image);
+                        points.push_back(pt);
                     }
-                    pt.raycastMs = median(ray);
-                    pt.lightMs = median(light);
-                    pt.metrics = compareImages(reference, image);
-                    if (isDefault(pt)) // what the default looks like beside the truth
-                        writeImage(bench.path("error_" + bv.key + "_default.png"), image);
-                    points.push_back(pt);
-                }
         markFront(points);
         const Point* suggested = suggestion(points);
         plotSweep(bench, bv, points, suggested, size);
@@ -442,13 +483,13 @@ nlohmann::json runErrorSweep(Bench& bench) {
             j["pareto"] = p.front;
             pts.push_back(j);
             rows.push_back(pointRow(bv.key, p, false, p.front ? "1" : "0"));
-            const std::string k = format("%g/%g/%g", p.step, p.scale, p.termination);
+            const std::string k = pointKey(p);
             worstPsnr[k].push_back(p.metrics.psnr);
             relTime[k].push_back(0.0); // set below, once the default point is known
         }
         // Time relative to the current default's, so volumes weigh alike in the overall pick.
         for (const auto& p : points)
-            relTime[format("%g/%g/%g", p.step, p.scale, p.termination)].back() =
+            relTime[pointKey(p)].back() =
                 def && def->frameMs() > 0 ? p.frameMs() / def->frameMs() : p.frameMs();
         nlohmann::json storageJson = nlohmann::json::array();
         for (const auto& p : storagePoints) {
@@ -465,13 +506,14 @@ nlohmann::json runErrorSweep(Bench& bench) {
              {"storage_points", storageJson},
              {"gi_reference_ms", giRefMs},
              {"storage_plot", "error_" + bv.key + "_storage.png"},
-             {"suggested", suggested
-                               ? nlohmann::json({{"step", suggested->step},
-                                                 {"light_scale", suggested->scale},
-                                                 {"early_termination", suggested->termination},
-                                                 {"frame_ms", suggested->frameMs()},
-                                                 {"psnr", suggested->metrics.psnr}})
-                               : nlohmann::json(nullptr)},
+             {"suggested",
+              suggested ? nlohmann::json({{"integration", integrationName(suggested->integration)},
+                                          {"step", suggested->step},
+                                          {"light_scale", suggested->scale},
+                                          {"early_termination", suggested->termination},
+                                          {"frame_ms", suggested->frameMs()},
+                                          {"psnr", suggested->metrics.psnr}})
+                        : nlohmann::json(nullptr)},
              {"plot", "error_" + bv.key + ".png"}});
 
         std::printf("\n%s %dx%dx%d (%s); reference %s\n", bv.label.c_str(), bv.volume.dims.x,
@@ -486,10 +528,11 @@ nlohmann::json runErrorSweep(Bench& bench) {
         std::sort(shown.begin(), shown.end(),
                   [](const Point* a, const Point* b) { return a->frameMs() < b->frameMs(); });
         for (const Point* p : shown)
-            std::printf("  %-6g %-6g %-7g %9.2f %9.2f %9.2f %10.3g %8.2f %8.5f %s%s\n", p->step,
+            std::printf("  %-6g %-6g %-7g %9.2f %9.2f %9.2f %10.3g %8.2f %8.5f %s%s%s\n", p->step,
                         p->scale, p->termination, p->raycastMs, p->lightMs, p->frameMs(),
                         p->metrics.rmse, std::min(p->metrics.psnr, 999.0), p->metrics.ssim,
-                        p->front ? "*" : "", isDefault(*p) ? " (current default)" : "");
+                        p->front ? "*" : "", isDefault(*p) ? " (current default)" : "",
+                        p->integration == Integration::Preintegrated ? " pre-integrated" : "");
         if (suggested)
             std::printf("  front suggests: %s (%.2f ms, %.1f dB)\n", pointName(*suggested).c_str(),
                         suggested->frameMs(), suggested->metrics.psnr);
@@ -522,7 +565,9 @@ nlohmann::json runErrorSweep(Bench& bench) {
     if (!bestKey.empty()) {
         double step = 0, scale = 0, et = 0;
         std::sscanf(bestKey.c_str(), "%lf/%lf/%lf", &step, &scale, &et);
-        out["suggested_default"] = {{"step", step},
+        const std::string integration = bestKey.substr(bestKey.rfind('/') + 1);
+        out["suggested_default"] = {{"integration", integration},
+                                    {"step", step},
                                     {"light_scale", scale},
                                     {"early_termination", et},
                                     {"mean_time_relative_to_current_default", bestTime},
@@ -530,15 +575,16 @@ nlohmann::json runErrorSweep(Bench& bench) {
                                                     "default) with PSNR >= %g dB on every volume",
                                                     kGoodPsnr)}};
         std::printf("\n  over all %zu volumes the front suggests: step %g, light scale %g, early "
-                    "termination %g (%.2fx the current default's time, PSNR >= %g dB on each)\n",
-                    volumes.size(), step, scale, et, bestTime, kGoodPsnr);
+                    "termination %g, %s (%.2fx the current default's time, PSNR >= %g dB on "
+                    "each)\n",
+                    volumes.size(), step, scale, et, integration.c_str(), bestTime, kGoodPsnr);
     } else {
         std::printf("\n  no grid point reaches %g dB on every volume\n", kGoodPsnr);
     }
     bench.writeCsv("error.csv",
-                   {"volume", "mode", "light_storage", "shape_storage", "step", "light_scale",
-                    "early_termination", "raycast_ms", "light_ms", "frame_ms", "rmse", "psnr",
-                    "ssim", "pareto"},
+                   {"volume", "mode", "light_storage", "shape_storage", "integration", "step",
+                    "light_scale", "early_termination", "raycast_ms", "light_ms", "frame_ms",
+                    "rmse", "psnr", "ssim", "pareto"},
                    rows);
     bench.writeJson("error.json", out);
     return out;

@@ -66,6 +66,7 @@ nlohmann::json runTable1(Bench& bench) {
         for (int m = 0; m < 4; ++m) {
             ModeResult& r = row.modes[m];
             RenderParams p = benchParams(kModes[m], size);
+            p.integration = bench.options().integration;
             const int frames = bench.warmups() + bench.reps();
             std::vector<double> wall, ray, host;
             for (int i = 0; i < frames; ++i) {

@@ -20,22 +20,32 @@ namespace {
 // function edge that changes a pixel by far less than this. Measured values are printed.
 constexpr double kMinPsnr = 60.0;
 constexpr double kMaxAbs = 5e-4;
+// Pre-integrated (M24): the OpenCL renderer reads a 1024^2 segment table, the reference
+// integrates directly. The table's error per segment at that resolution, measured against the
+// direct integral (preintegration_test: max |d(alpha c)| 4.4e-4 on the scene's transfer function,
+// 1e-4 on the CT presets; it falls as 1/n^2), reaches a pixel through the few segments of a ray
+// that cross a steep edge of the transfer function: up to four such segments on top of kMaxAbs.
+constexpr double kPreintegratedMaxAbs = kMaxAbs + 4 * 4.4e-4;
 
-void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p) {
+void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p,
+                  const std::vector<Mode>& modes = allModes()) {
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
-    for (Mode mode : allModes()) {
+    const bool pre = p.integration == Integration::Preintegrated;
+    for (Mode mode : modes) {
         p.mode = mode;
         const Image gpu = renderer.render(p);
         const Image ref = reference::render(v, renderer.transferTable(), p);
         const DiffMetrics m = compareImages(gpu, ref);
-        std::printf("%-24s %-7s %s [%s] psnr %7.2f dB  max abs %.3g  mean abs %.3g\n",
+        std::printf("%-24s %-7s %s%s [%s] psnr %7.2f dB  max abs %.3g  mean abs %.3g\n",
                     v.name.c_str(), modeName(mode), p.camera.orthographic ? "ortho" : "persp",
-                    test::testVariant().name().c_str(), m.psnr, m.maxAbs, m.meanAbs);
-        INFO(v.name << " " << modeName(mode) << ": psnr " << m.psnr << " max abs " << m.maxAbs);
+                    pre ? " pre-integrated" : "", test::testVariant().name().c_str(), m.psnr,
+                    m.maxAbs, m.meanAbs);
+        INFO(v.name << " " << modeName(mode) << (pre ? " pre-integrated" : "") << ": psnr "
+                    << m.psnr << " max abs " << m.maxAbs);
         CHECK(m.psnr >= kMinPsnr);
-        CHECK(m.maxAbs <= kMaxAbs);
+        CHECK(m.maxAbs <= (pre ? kPreintegratedMaxAbs : kMaxAbs));
     }
 }
 
@@ -60,6 +70,10 @@ TEST_CASE("built-in scene: every mode agrees with the reference", "[scene-agreem
     p.height = 80;
     p.keyLight.direction = {-0.6, -0.3, -0.75};
     compareModes(scene, builtinTransferFunction("scene"), p);
+    RenderParams pre = p;
+    pre.integration = Integration::Preintegrated;
+    pre.stepScale = 1.0;
+    compareModes(scene, builtinTransferFunction("scene"), pre, {Mode::GI_L_O, Mode::Local});
     p.camera.orthographic = true;
     p.camera.azimuthDeg = 200;
     p.camera.elevationDeg = 35;
@@ -85,4 +99,8 @@ TEST_CASE("shared dataset: every mode agrees with the reference", "[dataset-agre
     if (dataset.find("bonsai") != std::string::npos)
         p.camera.up = UpAxis::PosY;
     compareModes(v, builtinTransferFunction(presetFor(dataset)), p);
+    // Pre-integrated (M24) at step 1: the full mode, and LOCAL (no light volume).
+    p.integration = Integration::Preintegrated;
+    p.stepScale = 1.0;
+    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, {Mode::GI_L_O, Mode::Local});
 }

@@ -260,3 +260,41 @@ TEST_CASE("a thin sphere shell: a step-1 Riemann march misses it, pre-integratio
     CHECK(worstRef <= 0.01);
     CHECK(riemannMisses >= 5);
 }
+
+TEST_CASE("empty-space skipping changes no pre-integrated pixel", "[preintegration]") {
+    // A segment from a visible sample into an empty brick, or from an empty brick into a
+    // visible one, is composited whether skipping is on or not (raycast.cl), so the images
+    // are the same bit for bit.
+    // One plane of voxels at x = 14, the rest 0: brick x 8..15 is visible, bricks 0..7 and
+    // 16..23 are empty (their one-voxel aprons hold only 0), and a ray along +x has an opaque
+    // sample in x 15..15.5 whose next segment ends in the empty brick.
+    const Volume v = test::volumeFrom({24, 12, 12}, {1, 1, 1},
+                                      [](int x, int, int) { return x == 14 ? 0.9f : 0.0f; });
+    TransferFunction tf = test::rampTf({1, 0.5, 0.2}, {0.2, 0.6, 1.0}, 0.0, 0.0);
+    tf.opacity = {{0.0, 0.0}, {0.35, 0.0}, {0.55, 0.9}, {1.0, 0.9}};
+    Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
+    const Occupancy& occ = renderer.occupancy();
+    const long visible = std::count(occ.visible.begin(), occ.visible.end(), 1);
+    REQUIRE(visible > 0);
+    REQUIRE(visible < long(occ.visible.size())); // some bricks are leapt over
+    for (Mode mode : {Mode::GI_L_O, Mode::Local})
+        for (bool ortho : {false, true})
+            for (double step : {1.0, 0.7}) {
+                RenderParams p;
+                p.mode = mode;
+                p.width = 41;
+                p.height = 29;
+                p.camera.orthographic = ortho;
+                p.camera.azimuthDeg = ortho ? 180 : 170; // looking along +x
+                p.camera.elevationDeg = ortho ? 0 : 10;
+                p.stepScale = step;
+                p.integration = Integration::Preintegrated;
+                renderer.setEmptySpaceSkipping(true);
+                const Image skipped = renderer.render(p);
+                renderer.setEmptySpaceSkipping(false);
+                const Image full = renderer.render(p);
+                INFO(modeName(mode) << (ortho ? " ortho" : " perspective") << " step " << step);
+                CHECK(maxAbs(skipped, full) == 0.0);
+            }
+}
