@@ -694,6 +694,7 @@ private:
             kernel.setArg(4, dummy_);
             kernel.setArg(5, image);
             kernel.setArg(6, p);
+            kernel.setArg(7, dummy_); // the pre-integration table: unread with Riemann sums
         });
         if (lanes > 1)
             ctx_->enqueue("raycast", kernel, cl::NDRange((rp.width + lanes - 1) / lanes, rp.height),
@@ -811,6 +812,9 @@ void renderDistributed(const DistributedJob& job) {
                          "grid, split with it)");
     if (rp.lightStorage != Storage::Float || rp.shapeStorage != Storage::Float)
         throw InputError("--distributed: --light-storage and --shape-storage must be float");
+    if (rp.integration != Integration::Riemann)
+        throw InputError("--distributed: --integration must be riemann (a part's first segment "
+                         "would start at a sample of the part in front, not evaluated here)");
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SINGLE, &provided);
     World w;

@@ -34,10 +34,22 @@ LightVolume lightVolume(const Volume& volume, const TransferTable& tfTable,
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads = 0);
 
-/// Renders one frame (M17-M23); threads = 0 uses all hardware threads. params.lightStorage and
-/// shapeStorage are ignored: the reference stays in double precision, the ground truth that the
-/// OpenCL renderer's half and 8-bit storage are measured against (docs/model.md).
-/// The transfer function is evaluated from its control points by the reference itself.
+/// M24's segment from f_b to f_e, integrated directly (no table): kappa is K Delta0, the mean
+/// over [f_b, f_e] of -ln(1 - alpha) (alpha clamped as M5), color the kappa-weighted mean colour
+/// (C_tf(f_b) where the integral is 0). f_b == f_e: the plain sample.
+struct Segment {
+    double kappa;
+    glm::dvec3 color;
+};
+Segment integrateSegment(const TransferTable& tfTable, double fb, double fe);
+/// The same over a table of the shared form (common/transfer_function.h), for tests.
+Segment integrateSegment(const std::vector<glm::vec4>& tfTable, double fb, double fe);
+
+/// Renders one frame (M17-M23, and M24 with params.integration); threads = 0 uses all hardware
+/// threads. params.lightStorage and shapeStorage are ignored: the reference stays in double
+/// precision, the ground truth that the OpenCL renderer's half and 8-bit storage are measured
+/// against (docs/model.md). The transfer function is evaluated from its control points by the
+/// reference itself.
 Image render(const Volume& volume, const TransferFunction& tf, const RenderParams& params,
              int threads = 0);
 /// The same with a table of entries given by hand (tests of the march itself).
