@@ -4,10 +4,13 @@
 #include "common/image.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -15,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace keylight {
 namespace {
@@ -45,14 +49,49 @@ void checkShape(const std::filesystem::path& path, const Image& image) {
                          std::to_string(image.rgb.size()) + " floats, expected width*height*3");
 }
 
+// Writes to a new temporary file beside the target and renames it into place, so that a failed or
+// interrupted write never leaves a truncated image nor destroys the file it replaces (rename is
+// atomic within a directory). The temporary file is created with mode 0666 less the umask, as the
+// target would have been.
 void writeBytes(const std::filesystem::path& path, const char* data, std::size_t size) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out)
-        throw InputError("cannot open image file " + path.string() + " for writing");
-    out.write(data, std::streamsize(size));
-    out.close();
-    if (!out)
-        throw InputError("failed writing image file " + path.string());
+    static std::atomic<unsigned> counter{0};
+    const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+    std::filesystem::path temp;
+    int fd = -1;
+    for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+        temp = dir / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                      std::to_string(counter++));
+        fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd < 0 && errno != EEXIST)
+            break;
+    }
+    if (fd < 0)
+        throw InputError("cannot write image file " + path.string() +
+                         ": cannot create a temporary file in " + dir.string() + " (" +
+                         std::strerror(errno) + ")");
+    auto fail = [&](const std::string& what) {
+        const int error = errno;
+        if (fd >= 0)
+            ::close(fd);
+        ::unlink(temp.c_str());
+        throw InputError("failed writing image file " + path.string() + ": " + what + " (" +
+                         std::strerror(error) + "); the previous file, if any, is unchanged");
+    };
+    for (std::size_t done = 0; done < size;) {
+        const ssize_t n = ::write(fd, data + done, size - done);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            fail("writing " + temp.string());
+        done += std::size_t(n);
+    }
+    if (::close(fd) != 0) {
+        fd = -1;
+        fail("closing " + temp.string());
+    }
+    fd = -1;
+    if (::rename(temp.c_str(), path.c_str()) != 0)
+        fail("renaming " + temp.string() + " into place");
 }
 
 std::vector<char> readBytes(const std::filesystem::path& path) {

@@ -3,6 +3,7 @@
 #include "tests/support/test_support.h"
 
 #include <catch2/catch.hpp>
+#include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <sys/resource.h>
 
 using keylight::Image;
 using keylight::InputError;
@@ -238,5 +240,49 @@ TEST_CASE("image files: bad paths and formats are input errors naming the path",
         keylight::writeImage(dir / "twice.pfm", testPattern(4, 4));
         keylight::writeImage(dir / "twice.pfm", image);
         CHECK(keylight::readImage(dir / "twice.pfm").width == 3);
+    }
+}
+
+// A write that fails part way (here: the file size limit, RLIMIT_FSIZE, below the image's size)
+// leaves the file it would replace byte for byte as it was and no temporary file beside it.
+TEST_CASE("image files: a failed write leaves the old file intact", "[image_io]") {
+    const auto dir = keylight::test::scratchDir("compare_image_io_atomic");
+    for (const char* name : {"old.pfm", "old.png"}) {
+        INFO(name);
+        const auto path = dir / name;
+        keylight::writeImage(path, testPattern(3, 2));
+        const std::string before = fileBytes(path);
+        REQUIRE(before.size() < 4096);
+        // A 256x256 pattern is far over the limit in either format.
+        const Image big = testPattern(256, 256);
+        struct rlimit saved {};
+        REQUIRE(::getrlimit(RLIMIT_FSIZE, &saved) == 0);
+        const auto previousHandler = std::signal(SIGXFSZ, SIG_IGN); // EFBIG instead of a signal
+        struct rlimit limited = saved;
+        limited.rlim_cur = 4096;
+        REQUIRE(::setrlimit(RLIMIT_FSIZE, &limited) == 0);
+        bool threw = false;
+        std::string message;
+        try {
+            keylight::writeImage(path, big);
+        } catch (const InputError& e) {
+            threw = true;
+            message = e.what();
+        }
+        ::setrlimit(RLIMIT_FSIZE, &saved);
+        std::signal(SIGXFSZ, previousHandler);
+        CHECK(threw);
+        CHECK(message.find(name) != std::string::npos);
+        CHECK(fileBytes(path) == before);
+        std::size_t entries = 0;
+        for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+            INFO("left in the directory: " << entry.path());
+            CHECK((entry.path().filename() == "old.pfm" || entry.path().filename() == "old.png"));
+            ++entries;
+        }
+        CHECK(entries <= 2);
+        // Without the limit the same write replaces the file.
+        keylight::writeImage(path, big);
+        CHECK(keylight::readImage(path).width == 256);
     }
 }
