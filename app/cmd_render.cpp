@@ -10,6 +10,7 @@
 #include "common/transfer_function.h"
 #include "common/view_state.h"
 #include "common/volume_io.h"
+#include "host/memory_plan.h"
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
 
@@ -49,6 +50,8 @@ struct RenderOptions : ParamFlags {
     int turntable = 0;
     std::string lights;
     std::string view;
+    std::string storage = "auto";
+    std::string memoryLimit;
     DeviceFlags deviceFlags;
     CLI::App* cmd = nullptr;
     /// With --view, only flags given on the command line override the saved view.
@@ -161,6 +164,51 @@ void printVolumeBytes(const Renderer& renderer, const RenderParams& p) {
                     storageName(p.shapeStorage), mib(b.shapeSampled), mib(b.shapeFloat));
 }
 
+// The storage the frames render with (host/memory_plan.h): the requested one where it fits;
+// otherwise, with `--storage auto` and no explicit storage flags, the smallest change that fits,
+// said in one line; else an InputError with the GiB needed and usable and the flags that fit.
+MemoryPlan chooseStorage(const MemoryDemand& demand, const MemoryBudget& budget,
+                         const RenderParams& p, bool fixed) {
+    const StorageChoice requested{p.lightStorage, p.shapeStorage, p.light.scale, true};
+    const double brightest =
+        std::max({p.keyLight.intensity.x, p.keyLight.intensity.y, p.keyLight.intensity.z});
+    const std::vector<StorageChoice> ladder = storageLadder(requested, brightest <= kHalfMax);
+    const MemoryPlan asked = planMemory(demand, ladder[0]);
+    std::optional<MemoryPlan> fitting;
+    std::size_t step = 0;
+    for (; step < ladder.size() && !fitting; ++step) {
+        MemoryPlan plan = planMemory(demand, ladder[step]);
+        if (plan.fits(budget))
+            fitting = plan;
+    }
+    // Releasing the float working copies changes no image: allowed with fixed storage too.
+    const bool sameStorage = fitting && fitting->choice.light == requested.light &&
+                             fitting->choice.shape == requested.shape &&
+                             fitting->choice.lightScale == requested.lightScale;
+    if (fitting && (sameStorage || !fixed)) {
+        if (!sameStorage)
+            std::fprintf(stderr,
+                         "keylight: --storage auto: %s needs %s, %s allows %s; rendering with "
+                         "%s\n",
+                         choiceFlags(requested).c_str(), gib(asked.peak).c_str(),
+                         budget.tightest().c_str(), gib(budget.usable()).c_str(),
+                         choiceFlags(fitting->choice).c_str());
+        return *fitting;
+    }
+    const std::string need = "the volumes need " + gib(asked.peak) + " (largest allocation " +
+                             gib(asked.largest) + "), but " + gib(budget.usable()) +
+                             " is usable (bound by " + budget.tightest() + "; largest allocation " +
+                             gib(budget.maxAllocBytes) + ")";
+    if (fitting)
+        throw InputError("not enough memory for " + choiceFlags(requested) + ": " + need +
+                         "; these flags would fit: " + choiceFlags(fitting->choice) +
+                         " (or leave the storage flags out: --storage auto picks them)");
+    const MemoryPlan smallest = planMemory(demand, ladder.back());
+    throw InputError("not enough memory: " + need + "; even " + choiceFlags(ladder.back()) +
+                     " needs " + gib(smallest.peak) +
+                     "; use a smaller volume (or raise --memory-limit)");
+}
+
 void runRender(const RenderOptions& given) {
     // A saved view (keylight view's Ctrl+S) supplies volume, transfer function and parameters;
     // flags given on the command line override it.
@@ -191,7 +239,7 @@ void runRender(const RenderOptions& given) {
         throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
     // Defaults (or the --view file), then the flags: with --view only those given override it.
     const RenderParams params = makeParams(o, base, [&](const char* flag) { return o.use(flag); });
-    const std::vector<RenderParams> frames = batchFrames(o, params);
+    std::vector<RenderParams> frames = batchFrames(o, params);
     const int count = int(frames.size());
     // Check every output before rendering anything, so a refusal leaves no partial batch.
     for (int i = 0; i < count; ++i)
@@ -216,6 +264,8 @@ void runRender(const RenderOptions& given) {
 
     std::shared_ptr<ClContext> ctx;
     std::unique_ptr<Renderer> renderer;
+    std::optional<MemoryBudget> budget;
+    std::optional<MemoryPlan> plan;
     std::vector<glm::vec4> table;
     if (o.backend == "reference") {
         table = tf.table(kTransferTableSize, {volume.windowLo, volume.windowHi});
@@ -224,7 +274,19 @@ void runRender(const RenderOptions& given) {
                                  "ignores --light-storage and --shape-storage\n");
     } else {
         ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
+        // The memory plan, before anything is allocated on the device.
+        budget = memoryBudget(ctx->info(), o.memoryLimit);
+        const bool fixed = o.storage == "fixed" || o.cmd->count("--light-storage") > 0 ||
+                           o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
+        plan = chooseStorage(memoryDemand(volume.dims, ctx->usesImages(), frames), *budget,
+                             frames.front(), fixed);
+        for (RenderParams& f : frames) {
+            f.lightStorage = plan->choice.light;
+            f.shapeStorage = plan->choice.shape;
+            f.light.scale = plan->choice.lightScale;
+        }
         renderer = std::make_unique<Renderer>(ctx, volume, tf);
+        renderer->setKeepFloatCopies(plan->choice.keepFloat);
         renderer->setEmptySpaceSkipping(!o.noSkip);
         renderer->setLaneSweep(!o.noLanes);
         renderer->setLaneRaycast(!o.noLanes);
@@ -249,6 +311,7 @@ void runRender(const RenderOptions& given) {
     if (o.profile) {
         if (ctx) {
             printProfile(*ctx, ms(t0, t1), ms(t1, t2));
+            std::printf("%s", describePlan(*plan, *budget).c_str());
             printVolumeBytes(*renderer, frames.back());
         } else
             std::printf("reference renderer: volume load %.1f ms, %d frame(s) %.1f ms\n",
@@ -342,7 +405,18 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--view", o->view,
                     "A view saved by `keylight view` (Ctrl+S): volume, transfer function and "
                     "every parameter; flags given as well override it");
-    cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
+    cmd->add_flag("--profile", o->profile,
+                  "Print time per kernel from OpenCL profiling events, and the memory plan");
+    cmd->add_option("--storage", o->storage,
+                    "auto: where the volumes do not fit, take the smallest change that does (8-bit "
+                    "g, half light, a coarser light scale) and say so; fixed: fail instead "
+                    "(explicit --light-storage, --shape-storage or --light-scale fix them too)")
+        ->check(CLI::IsMember({"auto", "fixed"}))
+        ->capture_default_str();
+    cmd->add_option("--memory-limit", o->memoryLimit,
+                    "Cap on the memory the device volumes may use, e.g. 2G or 512M (default "
+                    "$KEYLIGHT_MEMORY_LIMIT; the device's and, on CPU devices, the host's "
+                    "available memory bound it anyway)");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
     cmd->add_option(

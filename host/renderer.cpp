@@ -122,10 +122,11 @@ void Renderer::computeShape() {
 
 void Renderer::ensureShape(Storage storage) {
     const std::size_t count = std::size_t(dims_.x) * dims_.y * dims_.z;
-    computeShape();
-    // A storage change repacks the float g; the filter never runs again (docs/model.md).
+    // A storage change repacks the float g; the filter never runs again (docs/model.md) unless
+    // its float copy was released (setKeepFloatCopies).
     if (shapeStored_ == storage)
         return;
+    computeShape();
     // Build the new copy first, so that a failure (say an image format the device cannot
     // sample) leaves the previous one intact and consistent with shapeStored_.
     const bool images = ctx_->usesImages();
@@ -148,9 +149,13 @@ void Renderer::ensureShape(Storage storage) {
             packed = cl::Buffer();
         }
     }
+    if (storage == Storage::Byte)
+        shapeWindow(); // the decode needs it after the float copy is gone
     shapePacked_ = packed;
     shapeImage_ = image;
     shapeStored_ = storage;
+    if (!keepFloat_ && (images || storage != Storage::Float))
+        shapeBuffer_.reset();
 }
 
 ByteWindow Renderer::shapeWindow() {
@@ -165,21 +170,25 @@ glm::ivec3 Renderer::lightDims(const RenderParams& params) const {
     return lightGridDims(dims_, params.light.scale);
 }
 
+Renderer::LightKey Renderer::lightKeyOf(const RenderParams& params, bool rdrs10) const {
+    return LightKey{unitDirection(params.keyLight.direction).value_or(glm::dvec3(0.0)),
+                    params.keyLight.intensity,
+                    params.light.scale,
+                    params.light.softness,
+                    params.light.chroma,
+                    rdrs10 ? params.light.rdrsBeta : 0.0,
+                    rdrs10,
+                    params.light.axisBlend,
+                    transferVersion_};
+}
+
 void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
-    const LightKey key{unitDirection(params.keyLight.direction).value_or(glm::dvec3(0.0)),
-                       params.keyLight.intensity,
-                       params.light.scale,
-                       params.light.softness,
-                       params.light.chroma,
-                       rdrs10 ? params.light.rdrsBeta : 0.0,
-                       rdrs10,
-                       params.light.axisBlend,
-                       transferVersion_};
-    if (lightKey_ && *lightKey_ == key)
+    const LightKey key = lightKeyOf(params, rdrs10);
+    if (lightKey_ && *lightKey_ == key && lightBuffer_())
         return;
     const std::vector<SweepPlan> plans =
         planSweeps(dims_, spacing_, params.keyLight, params.light, kTransferTableSize);
-    if (plans.front().lightDims != lightDims_) {
+    if (plans.front().lightDims != lightDims_ || !lightBuffer_() || !ringBuffer_()) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
             allocate(std::size_t(m.x) * m.y * m.z * sizeof(cl_float4), "the light volume");
@@ -227,6 +236,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     }
     lightKey_ = key;
     ++lightVersion_;
+    if (!keepFloat_) // the scratch goes; storeLight releases the float light once packed
+        ringBuffer_ = productBuffer_ = cl::Buffer(), transposedBuffer_.reset();
 }
 
 void Renderer::storeLight(Storage storage) {
@@ -234,6 +245,7 @@ void Renderer::storeLight(Storage storage) {
     const StoredKey key{storage, lightVersion_};
     if (lightStored_ && *lightStored_ == key)
         return;
+    KEYLIGHT_CHECK(lightBuffer_(), "packing a light volume whose float copy was released");
     const std::size_t count = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
     const bool images = ctx_->usesImages();
     const cl::ImageFormat format = storageImageFormat(storage, true);
@@ -257,6 +269,8 @@ void Renderer::storeLight(Storage storage) {
     lightPacked_ = packed;
     lightImage_ = image;
     lightStored_ = key;
+    if (!keepFloat_ && (images || storage != Storage::Float))
+        lightBuffer_ = cl::Buffer();
 }
 
 const cl::Memory& Renderer::sampledShape() const {
@@ -285,8 +299,14 @@ Image Renderer::render(const RenderParams& params) {
                              "; use float or 8bit light storage");
     }
     if (cues.lightVolume) {
-        ensureLight(params, cues.rdrs10);
-        storeLight(params.lightStorage);
+        // The stored copy may be current with its float copy released (setKeepFloatCopies).
+        const bool current = lightKey_ && *lightKey_ == lightKeyOf(params, cues.rdrs10) &&
+                             lightStored_ &&
+                             *lightStored_ == StoredKey{params.lightStorage, lightVersion_};
+        if (!current) {
+            ensureLight(params, cues.rdrs10);
+            storeLight(params.lightStorage);
+        }
     }
     if (cues.object)
         ensureShape(params.shapeStorage);
@@ -426,16 +446,18 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
 Renderer::VolumeBytes Renderer::volumeBytes() const {
     VolumeBytes b;
     const bool images = ctx_->usesImages();
-    if (shapeBuffer_ && shapeStored_) {
+    if (shapeStored_) {
         const std::size_t n = std::size_t(dims_.x) * dims_.y * dims_.z;
         b.shapeSampled = n * shapeStorageBytes(*shapeStored_);
-        b.shapeFloat = images || *shapeStored_ != Storage::Float ? n * sizeof(float) : 0;
+        b.shapeFloat =
+            shapeBuffer_ && (images || *shapeStored_ != Storage::Float) ? n * sizeof(float) : 0;
     }
     if (lightStored_) {
         const std::size_t n = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
         b.lightSampled = n * lightStorageBytes(lightStored_->storage);
-        b.lightFloat =
-            images || lightStored_->storage != Storage::Float ? n * sizeof(cl_float4) : 0;
+        b.lightFloat = lightBuffer_() && (images || lightStored_->storage != Storage::Float)
+                           ? n * sizeof(cl_float4)
+                           : 0;
     }
     return b;
 }

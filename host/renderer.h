@@ -44,6 +44,11 @@ public:
     /// The lane-packed ray cast on buffer devices (on by default;
     /// kernels/raycast_lanes.cl). Off: raycast.cl's one ray per work-item.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
+    /// Keep the float working copies of the light and g volumes beside their packed copies, and
+    /// the light sweep's scratch, so that a storage change only repacks (the default); off: they
+    /// are released once packed (host/memory_plan.h plans both), and a later storage change
+    /// sweeps or filters again.
+    void setKeepFloatCopies(bool keep) { keepFloat_ = keep; }
     /// The current brick classification (for tests and the benchmark).
     const Occupancy& occupancy() const { return occupancy_; }
 
@@ -87,6 +92,7 @@ private:
             return storage == o.storage && version == o.version;
         }
     };
+    LightKey lightKeyOf(const RenderParams& params, bool rdrs10) const;
     void computeShape();
     void ensureShape(Storage storage);
     void ensureLight(const RenderParams& params, bool rdrs10);
@@ -133,6 +139,7 @@ private:
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
     bool skipEmpty_ = true;
+    bool keepFloat_ = true;
     bool lightLanes_ = true, rayLanes_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
 };

@@ -15,3 +15,8 @@ add_dependencies(cli_presets keylight)
 keylight_add_test(NAME cli_progress LABELS cli SOURCES progress_test.cpp LIBS keylight_common)
 target_compile_definitions(cli_progress PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(cli_progress keylight)
+
+# The memory plan of `keylight render` under a cap (issue 13): --storage auto, the errors.
+keylight_add_test(NAME cli_memory_plan LABELS cli SOURCES memory_plan_test.cpp LIBS keylight_common)
+target_compile_definitions(cli_memory_plan PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
+add_dependencies(cli_memory_plan keylight)

@@ -42,7 +42,8 @@ add_executable(kernel_tests
   raycast_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
-  storage_test.cpp)
+  storage_test.cpp
+  memory_plan_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
@@ -52,7 +53,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast recompute skip storage storage-half-g)
+  foreach(group build shape light raycast recompute skip storage storage-half-g memory)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()

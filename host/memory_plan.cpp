@@ -1,0 +1,252 @@
+#include "host/memory_plan.h"
+
+#include "common/error.h"
+#include "common/transfer_function.h"
+#include "host/empty_space.h"
+#include "host/light_volume.h"
+#include "host/storage.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace keylight {
+
+std::uint64_t MemoryBudget::usable() const {
+    std::uint64_t u = globalBytes;
+    if (hostAvailable)
+        u = std::min(u, *hostAvailable);
+    if (limit)
+        u = std::min(u, *limit);
+    return u;
+}
+
+std::string MemoryBudget::tightest() const {
+    const std::uint64_t u = usable();
+    if (limit && *limit == u)
+        return "the memory limit (--memory-limit / KEYLIGHT_MEMORY_LIMIT)";
+    if (hostAvailable && *hostAvailable == u)
+        return "the host's available memory (MemAvailable)";
+    return "the device's global memory (CL_DEVICE_GLOBAL_MEM_SIZE)";
+}
+
+std::optional<std::uint64_t> hostMemAvailable() {
+    std::ifstream in("/proc/meminfo");
+    std::string key;
+    std::uint64_t value = 0;
+    std::string unit;
+    while (in >> key >> value) {
+        std::getline(in, unit);
+        if (key == "MemAvailable:")
+            return value * 1024; // the kernel reports kB
+    }
+    return std::nullopt;
+}
+
+std::optional<std::uint64_t> parseByteSize(const std::string& text) {
+    std::size_t used = 0;
+    double number = 0;
+    try {
+        number = std::stod(text, &used);
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+    std::string unit = text.substr(used);
+    std::transform(unit.begin(), unit.end(), unit.begin(),
+                   [](unsigned char c) { return char(std::toupper(c)); });
+    double scale = 1;
+    if (unit == "" || unit == "B")
+        scale = 1;
+    else if (unit == "K" || unit == "KB" || unit == "KIB")
+        scale = 1024.0;
+    else if (unit == "M" || unit == "MB" || unit == "MIB")
+        scale = 1024.0 * 1024.0;
+    else if (unit == "G" || unit == "GB" || unit == "GIB")
+        scale = 1024.0 * 1024.0 * 1024.0;
+    else if (unit == "T" || unit == "TB" || unit == "TIB")
+        scale = 1024.0 * 1024.0 * 1024.0 * 1024.0;
+    else
+        return std::nullopt;
+    const double bytes = number * scale;
+    if (!(bytes >= 1) || !std::isfinite(bytes) || bytes > 1.8e19)
+        return std::nullopt;
+    return std::uint64_t(bytes);
+}
+
+MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText) {
+    MemoryBudget b;
+    b.globalBytes = device.globalMemBytes;
+    b.maxAllocBytes = device.maxAllocBytes;
+    if (!device.isGpu)
+        b.hostAvailable = hostMemAvailable();
+    std::string text = limitText, source = "--memory-limit";
+    if (text.empty())
+        if (const char* env = std::getenv("KEYLIGHT_MEMORY_LIMIT"); env && *env) {
+            text = env;
+            source = "KEYLIGHT_MEMORY_LIMIT";
+        }
+    if (!text.empty()) {
+        b.limit = parseByteSize(text);
+        if (!b.limit)
+            throw InputError(source + " '" + text +
+                             "': expected a positive size in bytes, or with K, M, G or T (binary "
+                             "units), e.g. 512M or 1.5G");
+    }
+    return b;
+}
+
+MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<RenderParams>& frames) {
+    MemoryDemand d;
+    d.dims = dims;
+    d.images = images;
+    for (const RenderParams& p : frames) {
+        const Cues cues = cuesOf(p.mode);
+        d.lightVolume = d.lightVolume || cues.lightVolume;
+        d.shape = d.shape || cues.object;
+        d.imageSize = glm::max(d.imageSize, glm::ivec2(p.width, p.height));
+    }
+    return d;
+}
+
+MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
+    MemoryPlan plan;
+    plan.choice = choice;
+    const std::uint64_t n = std::uint64_t(d.dims.x) * d.dims.y * d.dims.z;
+    auto add = [&](const std::string& what, std::uint64_t bytes, bool resident) {
+        plan.entries.push_back({what, bytes, resident});
+        plan.largest = std::max(plan.largest, bytes);
+        return bytes;
+    };
+    // Held throughout: the data (and its image), the tables, the occupancy grid, the image.
+    std::uint64_t base = add("data volume (float)", n * 4, true);
+    if (d.images)
+        base += add("data volume image (float)", n * 4, true);
+    const glm::ivec3 bricks = (d.dims + kBrickEdge - 1) / kBrickEdge;
+    base +=
+        add("transfer table, occupancy grid",
+            std::uint64_t(kTransferTableSize) * 16 + std::uint64_t(bricks.x) * bricks.y * bricks.z,
+            true);
+    base += add("image", std::uint64_t(d.imageSize.x) * d.imageSize.y * 16, true);
+
+    // The light volume, in the Renderer's order: the sweep's float volume and scratch, then the
+    // stored copy; the float copy and the scratch go once packed unless they are kept.
+    std::uint64_t sweep = 0, lightFloat = 0, lightStored = 0;
+    if (d.lightVolume) {
+        const glm::ivec3 m = lightGridDims(d.dims, choice.lightScale);
+        const std::uint64_t cells = std::uint64_t(m.x) * m.y * m.z;
+        const bool floatSampled = choice.light == Storage::Float && !d.images;
+        lightFloat =
+            add("light volume (float, the sweep's)", cells * 16, floatSampled || choice.keepFloat);
+        const std::uint64_t maxSlice =
+            std::max({std::uint64_t(m.x + 2) * (m.y + 2), std::uint64_t(m.x + 2) * (m.z + 2),
+                      std::uint64_t(m.y + 2) * (m.z + 2)});
+        const std::uint64_t slot = maxSlice + LightPropagationKernels::kSlicePadding;
+        sweep += add("light slice ring and product slice (scratch)",
+                     (LightPropagationKernels::kRingSlots + 1) * slot * 16, choice.keepFloat);
+        if (!d.images && m == d.dims) // scale 1 on buffers: sweeps along x read a y-fastest copy
+            sweep +=
+                add("data volume, y-fastest copy (light sweeps along x)", n * 4, choice.keepFloat);
+        if (!floatSampled)
+            lightStored = add(std::string("light volume (") + storageName(choice.light) +
+                                  (d.images ? ", image)" : ")"),
+                              cells * lightStorageBytes(choice.light), true);
+    }
+    std::uint64_t shapeFloat = 0, shapeStored = 0;
+    if (d.shape) {
+        const bool floatSampled = choice.shape == Storage::Float && !d.images;
+        shapeFloat = add("g volume (float, the filter's)", n * 4, floatSampled || choice.keepFloat);
+        if (!floatSampled)
+            shapeStored = add(std::string("g volume (") + storageName(choice.shape) +
+                                  (d.images ? ", image)" : ")"),
+                              n * shapeStorageBytes(choice.shape), true);
+    }
+    for (const auto& e : plan.entries)
+        if (e.resident)
+            plan.resident += e.bytes;
+    if (choice.keepFloat) {
+        plan.peak = base + sweep + lightFloat + lightStored + shapeFloat + shapeStored;
+    } else {
+        // Sweep, then pack the light (scratch gone), then filter and pack g (float light gone
+        // where a packed copy is sampled).
+        const std::uint64_t lightHeld = lightStored ? lightStored : lightFloat;
+        plan.peak = std::max({base + sweep + lightFloat, base + lightFloat + lightStored,
+                              base + lightHeld + shapeFloat + shapeStored});
+    }
+    return plan;
+}
+
+std::vector<StorageChoice> storageLadder(const StorageChoice& requested, bool halfLightAllowed) {
+    std::vector<StorageChoice> ladder;
+    StorageChoice c = requested;
+    c.keepFloat = true;
+    ladder.push_back(c);
+    const Storage smallLight = halfLightAllowed ? Storage::Half : Storage::Byte;
+    // Per light scale (the requested one, then halved down to 1/64): the storage as requested,
+    // 8-bit g, smaller light, both; the float copies released from the second choice on.
+    for (double scale = requested.lightScale;;) {
+        for (int change = 0; change < 4; ++change) {
+            c = requested;
+            c.keepFloat = false;
+            c.lightScale = scale;
+            if (change & 1)
+                c.shape = Storage::Byte;
+            if ((change & 2) && c.light == Storage::Float)
+                c.light = smallLight;
+            if (std::find(ladder.begin(), ladder.end(), c) == ladder.end())
+                ladder.push_back(c);
+        }
+        if (scale <= 1.0 / 64.0 + 1e-12)
+            break;
+        scale = std::max(scale / 2.0, 1.0 / 64.0);
+    }
+    return ladder;
+}
+
+std::string gib(std::uint64_t bytes) {
+    char text[32];
+    if (bytes >= (1ull << 30) / 10)
+        std::snprintf(text, sizeof text, "%.2f GiB", double(bytes) / double(1ull << 30));
+    else
+        std::snprintf(text, sizeof text, "%.2f MiB", double(bytes) / double(1ull << 20));
+    return text;
+}
+
+std::string choiceFlags(const StorageChoice& c) {
+    std::ostringstream out;
+    out << "--shape-storage " << storageName(c.shape) << " --light-storage " << storageName(c.light)
+        << " --light-scale " << c.lightScale;
+    return out.str();
+}
+
+std::string describePlan(const MemoryPlan& plan, const MemoryBudget& budget) {
+    std::ostringstream out;
+    char line[160];
+    out << "memory plan (" << choiceFlags(plan.choice)
+        << (plan.choice.keepFloat ? ", float working copies kept"
+                                  : ", float working copies released")
+        << "):\n";
+    for (const auto& e : plan.entries) {
+        std::snprintf(line, sizeof line, "  %-52s %10.2f MiB%s\n", e.what.c_str(),
+                      double(e.bytes) / (1 << 20), e.resident ? "" : "  (released)");
+        out << line;
+    }
+    std::snprintf(line, sizeof line,
+                  "  peak %.2f MiB, held after the frame %.2f MiB, largest allocation %.2f MiB\n",
+                  double(plan.peak) / (1 << 20), double(plan.resident) / (1 << 20),
+                  double(plan.largest) / (1 << 20));
+    out << line;
+    out << "  usable " << gib(budget.usable()) << " (" << budget.tightest() << "); device global "
+        << gib(budget.globalBytes) << ", max allocation " << gib(budget.maxAllocBytes);
+    if (budget.hostAvailable)
+        out << ", host available " << gib(*budget.hostAvailable);
+    if (budget.limit)
+        out << ", limit " << gib(*budget.limit);
+    out << "\n";
+    return out.str();
+}
+
+} // namespace keylight

@@ -1,0 +1,94 @@
+#pragma once
+// The memory plan (issue 13): the bytes of every device volume a render allocates (data, g,
+// light, their stored copies, the sweep's scratch, the image) for a storage choice, made before
+// anything is allocated and checked against what the device and, on CPU devices, the host can
+// give. `keylight render --profile` prints it; `--storage auto` uses it to pick the smallest
+// change that fits.
+#include "common/params.h"
+#include "host/device.h"
+
+#include <glm/glm.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace keylight {
+
+/// What the plan may use: the device's CL_DEVICE_GLOBAL_MEM_SIZE and CL_DEVICE_MAX_MEM_ALLOC_SIZE,
+/// on CPU devices the host's MemAvailable (their buffers are host memory), and a user's cap.
+struct MemoryBudget {
+    std::uint64_t globalBytes = 0;
+    std::uint64_t maxAllocBytes = 0;
+    std::optional<std::uint64_t> hostAvailable; ///< CPU devices: /proc/meminfo MemAvailable
+    std::optional<std::uint64_t> limit;         ///< --memory-limit / KEYLIGHT_MEMORY_LIMIT
+    /// The smallest of the totals above.
+    std::uint64_t usable() const;
+    /// "the memory limit (--memory-limit / KEYLIGHT_MEMORY_LIMIT)", "the host's available
+    /// memory", "the device's global memory": the bound that usable() is.
+    std::string tightest() const;
+};
+
+/// MemAvailable of /proc/meminfo in bytes; nullopt where it cannot be read.
+std::optional<std::uint64_t> hostMemAvailable();
+/// "1073741824", "512M", "1.5G", "2GiB", "64k": bytes (K, M, G, T binary); nullopt otherwise.
+std::optional<std::uint64_t> parseByteSize(const std::string& text);
+/// The budget of a device: limitText is the --memory-limit flag ("" then $KEYLIGHT_MEMORY_LIMIT);
+/// InputError naming the flag or variable for a bad size.
+MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText);
+
+/// The storage a render uses, and whether the float working copies of the light and g volumes
+/// are kept beside their packed copies (so that a storage change only repacks) or released once
+/// packed (Renderer::setKeepFloatCopies).
+struct StorageChoice {
+    Storage light = Storage::Float;
+    Storage shape = Storage::Float;
+    double lightScale = 1.0;
+    bool keepFloat = true;
+    bool operator==(const StorageChoice& o) const {
+        return light == o.light && shape == o.shape && lightScale == o.lightScale &&
+               keepFloat == o.keepFloat;
+    }
+};
+
+/// What a render needs: the volume's grid, the sampling path, the cues of its frames and the
+/// largest image.
+struct MemoryDemand {
+    glm::ivec3 dims{0};
+    bool images = false;
+    bool lightVolume = false; ///< some frame samples the light volume
+    bool shape = false;       ///< some frame samples g
+    glm::ivec2 imageSize{0};
+};
+MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<RenderParams>& frames);
+
+struct MemoryPlan {
+    struct Entry {
+        std::string what;
+        std::uint64_t bytes = 0;
+        bool resident = true; ///< held after the frame (false: scratch or a released working copy)
+    };
+    StorageChoice choice;
+    std::vector<Entry> entries;
+    std::uint64_t peak = 0;     ///< the most held at once, in the order the Renderer allocates
+    std::uint64_t resident = 0; ///< held after the frame
+    std::uint64_t largest = 0;  ///< the largest single allocation
+    bool fits(const MemoryBudget& budget) const {
+        return peak <= budget.usable() && largest <= budget.maxAllocBytes;
+    }
+};
+MemoryPlan planMemory(const MemoryDemand& demand, const StorageChoice& choice);
+
+/// The choices `--storage auto` tries, smallest change first: the requested storage with its
+/// float copies kept, then released; then 8-bit g, smaller light (half; 8-bit where the key
+/// light is too bright for half), both; then the same at each coarser light scale (halved, down
+/// to 1/64).
+std::vector<StorageChoice> storageLadder(const StorageChoice& requested, bool halfLightAllowed);
+
+/// "1.25 GiB" (from 0.1 GiB up) or "12.50 MiB": bytes as text, two decimals.
+std::string gib(std::uint64_t bytes);
+/// The plan as a table (`--profile`).
+std::string describePlan(const MemoryPlan& plan, const MemoryBudget& budget);
+/// The flags that give a choice: "--shape-storage 8bit --light-storage half --light-scale 0.5".
+std::string choiceFlags(const StorageChoice& choice);
+
+} // namespace keylight
