@@ -113,7 +113,7 @@ void Renderer::computeShape() {
         return;
     shapeBuffer_ =
         allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
-    ShapeFilterKernel filter(*ctx_);
+    ShapeFilterKernel filter(*ctx_, lightLanes_ && lanesFit_);
     const ProgressStage stage("shape pre-pass");
     filter(volumeBuffer_, *shapeBuffer_, dims_);
     if (stage.reporting()) // the stage's time is the kernel's

@@ -4,16 +4,29 @@
 
 namespace keylight {
 
-ShapeFilterKernel::ShapeFilterKernel(ClContext& ctx)
-    : ctx_(ctx), kernel_(ctx.programs().kernel("shape_filter.cl", "shape_filter", "")) {}
+namespace {
+constexpr int kRowsPerGroup = 8;
+}
+
+ShapeFilterKernel::ShapeFilterKernel(ClContext& ctx, bool lanes)
+    : ctx_(ctx), lanes_(lanes),
+      kernel_(lanes ? ctx.programs().kernel("shape_filter.cl", "shape_filter_lanes",
+                                            "-DKL_LANES=" + std::to_string(kLanes))
+                    : ctx.programs().kernel("shape_filter.cl", "shape_filter", "")) {}
 
 void ShapeFilterKernel::operator()(const cl::Buffer& f, const cl::Buffer& g, glm::ivec3 n) {
-    withClErrors("shape_filter arguments", [&] {
+    // One name in the kernel statistics for both forms (the recompute tests count it).
+    const char* name = "shape_filter";
+    withClErrors(std::string(lanes_ ? "shape_filter_lanes" : name) + " arguments", [&] {
         kernel_.setArg(0, f);
         kernel_.setArg(1, g);
         kernel_.setArg(2, cl_int4{{n.x, n.y, n.z, 0}});
     });
-    ctx_.enqueue("shape_filter", kernel_, cl::NDRange(n.x, n.y, n.z), cl::NDRange(8, 8, 1));
+    if (lanes_) {
+        ctx_.enqueue(name, kernel_, cl::NDRange(n.y, n.z), cl::NDRange(kRowsPerGroup, 1));
+    } else {
+        ctx_.enqueue(name, kernel_, cl::NDRange(n.x, n.y, n.z), cl::NDRange(8, 8, 1));
+    }
 }
 
 } // namespace keylight

@@ -8,12 +8,15 @@ namespace keylight {
 
 class ShapeFilterKernel {
 public:
-    explicit ShapeFilterKernel(ClContext& ctx);
+    /// lanes: shape_filter_lanes with KL_LANES kLanes (CPU devices), else shape_filter.
+    explicit ShapeFilterKernel(ClContext& ctx, bool lanes = false);
+    static constexpr int kLanes = 16;
     /// g = 27 f - sum of 26 neighbours over the n-voxel grid; both buffers n.x*n.y*n.z floats.
     void operator()(const cl::Buffer& f, const cl::Buffer& g, glm::ivec3 n);
 
 private:
     ClContext& ctx_;
+    bool lanes_;
     cl::Kernel kernel_;
 };
 

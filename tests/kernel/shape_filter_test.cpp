@@ -1,9 +1,12 @@
 // shape_filter.cl on small exact cases (M6, M7).
 #include "host/renderer.h"
+#include "host/shape_volume.h"
+#include "reference/reference_renderer.h"
 #include "tests/support/cl_fixture.h"
 #include "tests/support/volumes.h"
 
 #include <catch2/catch.hpp>
+#include <cstring>
 
 using namespace keylight;
 using test::constantTf;
@@ -47,4 +50,45 @@ TEST_CASE("shape filter keeps a linear ramp in the interior", "[shape]") {
                 REQUIRE(g[v.index(x, y, z)] == Approx(ramp(x, y, z)).margin(1e-5));
     // At a clamped border the Laplacian is not zero: the ramp is bent there.
     CHECK(std::abs(g[v.index(0, 4, 3)] - ramp(0, 4, 3)) > 1e-3);
+}
+
+namespace {
+
+std::vector<float> filterWith(const Volume& v, bool lanes) {
+    auto ctx = test::testContext();
+    const std::size_t bytes = v.f.size() * sizeof(float);
+    cl::Buffer f(ctx->context(), CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, bytes,
+                 const_cast<float*>(v.f.data()));
+    cl::Buffer g(ctx->context(), CL_MEM_READ_WRITE, bytes);
+    ShapeFilterKernel(*ctx, lanes)(f, g, v.dims);
+    std::vector<float> out(v.f.size());
+    ctx->queue().enqueueReadBuffer(g, CL_TRUE, 0, bytes, out.data());
+    return out;
+}
+
+} // namespace
+
+// The lane form (KL_LANES voxels per step along x, gathers at the x borders) sums the same 27
+// values in the same order: bit for bit the per-voxel form, on grids whose rows are shorter than,
+// equal to and longer than the lanes, not multiples of them, and one voxel thin; and the
+// reference's g within issue 3's bound.
+TEST_CASE("shape filter in lanes is the per-voxel filter bit for bit", "[shape]") {
+    for (const glm::ivec3 dims :
+         {glm::ivec3{37, 5, 4}, glm::ivec3{16, 3, 2}, glm::ivec3{17, 2, 3}, glm::ivec3{1, 4, 3},
+          glm::ivec3{5, 1, 1}, glm::ivec3{33, 9, 1}, glm::ivec3{2, 2, 2}}) {
+        const Volume v = test::randomVolume(dims, {1, 1, 1}, std::uint32_t(dims.x * 7 + dims.y));
+        INFO(dims.x << "x" << dims.y << "x" << dims.z);
+        const auto lanes = filterWith(v, true);
+        const auto voxels = filterWith(v, false);
+        REQUIRE(lanes.size() == voxels.size());
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < lanes.size(); ++i)
+            differ += std::memcmp(&lanes[i], &voxels[i], sizeof(float)) != 0;
+        CHECK(differ == 0);
+        const auto ref = reference::shapeVolume(v);
+        double worst = 0;
+        for (std::size_t i = 0; i < lanes.size(); ++i)
+            worst = std::max(worst, std::abs(double(lanes[i]) - ref[i]));
+        CHECK(worst <= 1e-5);
+    }
 }
