@@ -5,13 +5,15 @@
 namespace keylight {
 
 namespace {
-constexpr int kRowsPerGroup = 8;
-}
+constexpr int kRowsPerItem = 8;   // KL_SHAPE_ROWS of shape_filter_lanes
+constexpr int kItemsPerGroup = 4; // along y: one group covers 16 rows of a plane
+} // namespace
 
 ShapeFilterKernel::ShapeFilterKernel(ClContext& ctx, bool lanes)
     : ctx_(ctx), lanes_(lanes),
       kernel_(lanes ? ctx.programs().kernel("shape_filter.cl", "shape_filter_lanes",
-                                            "-DKL_LANES=" + std::to_string(kLanes))
+                                            "-DKL_LANES=" + std::to_string(kLanes) +
+                                                " -DKL_SHAPE_ROWS=" + std::to_string(kRowsPerItem))
                     : ctx.programs().kernel("shape_filter.cl", "shape_filter", "")) {}
 
 void ShapeFilterKernel::operator()(const cl::Buffer& f, const cl::Buffer& g, glm::ivec3 n) {
@@ -23,7 +25,8 @@ void ShapeFilterKernel::operator()(const cl::Buffer& f, const cl::Buffer& g, glm
         kernel_.setArg(2, cl_int4{{n.x, n.y, n.z, 0}});
     });
     if (lanes_) {
-        ctx_.enqueue(name, kernel_, cl::NDRange(n.y, n.z), cl::NDRange(kRowsPerGroup, 1));
+        const int blocks = (n.y + kRowsPerItem - 1) / kRowsPerItem;
+        ctx_.enqueue(name, kernel_, cl::NDRange(blocks, n.z), cl::NDRange(kItemsPerGroup, 1));
     } else {
         ctx_.enqueue(name, kernel_, cl::NDRange(n.x, n.y, n.z), cl::NDRange(8, 8, 1));
     }

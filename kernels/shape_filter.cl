@@ -1,5 +1,8 @@
 // Shape volume (M6, M7): g = f - laplacian(f) = 27 f - sum of the 26 neighbours, clamp-to-edge.
-// Computed once per volume; c is applied at render time (M8).
+// Computed once per volume; c is applied at render time (M8). The 27 values are summed
+// separably, in one order in both forms (so they agree bit for bit): per row
+// B = (f[x-1] + f[x]) + f[x+1], across planes R = (B[z-1] + B[z]) + B[z+1], S = (R[y-1] + R[y])
+// + R[y+1]; then g = 28 f - S (27 f - (S - f)).
 //   f, g: n.x * n.y * n.z floats, x fastest. shape_filter: one work-item per voxel (GPUs);
 //   shape_filter_lanes: one per row, KL_LANES voxels at a time (CPU devices).
 #include "sampling.clh"
@@ -8,39 +11,28 @@ __kernel void shape_filter(__global const float* f, __global float* g, int4 n) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     if (x >= n.x || y >= n.y || z >= n.z)
         return;
-    const size_t i = ((size_t)z * (size_t)n.y + (size_t)y) * (size_t)n.x + (size_t)x;
-    float sum = 0.0f;
-    if (x >= 1 && y >= 1 && z >= 1 && x < n.x - 1 && y < n.y - 1 && z < n.z - 1) {
-        // Interior: no clamping, the same 27 values summed in the same order.
-        const ptrdiff_t sy = n.x, sz = (ptrdiff_t)n.x * n.y;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy) {
-                __global const float* row = f + i + dz * sz + dy * sy;
-                sum += row[-1];
-                sum += row[0];
-                sum += row[1];
-            }
-        g[i] = 28.0f * f[i] - sum; // 27 f - (sum - f)
-        return;
-    }
-    for (int dz = -1; dz <= 1; ++dz) {
-        const size_t zz = (size_t)clamp(z + dz, 0, n.z - 1) * (size_t)n.x * (size_t)n.y;
-        for (int dy = -1; dy <= 1; ++dy) {
-            const size_t yy = zz + (size_t)clamp(y + dy, 0, n.y - 1) * (size_t)n.x;
-            for (int dx = -1; dx <= 1; ++dx)
-                sum += f[yy + (size_t)clamp(x + dx, 0, n.x - 1)];
+    const size_t sx = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
+    const int xm = max(x - 1, 0), xp = min(x + 1, n.x - 1);
+    float across[3];
+    for (int dy = -1; dy <= 1; ++dy) {
+        __global const float* p = f + (size_t)clamp(y + dy, 0, n.y - 1) * sx;
+        float rows[3];
+        for (int dz = -1; dz <= 1; ++dz) {
+            __global const float* row = p + (size_t)clamp(z + dz, 0, n.z - 1) * sz;
+            rows[dz + 1] = (row[xm] + row[x]) + row[xp];
         }
+        across[dy + 1] = (rows[0] + rows[1]) + rows[2];
     }
-    // sum includes the centre once: 27 f - (sum - f) = 28 f - sum.
-    g[i] = 28.0f * f[i] - sum;
+    const size_t i = (size_t)z * sz + (size_t)y * sx + (size_t)x;
+    g[i] = 28.0f * f[i] - ((across[0] + across[1]) + across[2]);
 }
 
 // The same g, KL_LANES voxels at a time along x (CPU devices, where PoCL runs a work-item's code
-// scalar and the lanes are the vectorization): one work-item per row (y, z) of the volume, its
-// nine neighbouring rows (clamped in y and z) addressed from 64-bit row bases, KL_LANES voxels
-// per step from three unaligned vector loads per row; the chunks at the x borders gather their
-// clamped neighbours lane by lane. The 27 values are summed in the order of shape_filter, so
-// interior voxels get the same bits.
+// scalar and the lanes are the vectorization): a work-item takes KL_LANES consecutive voxels of
+// one row and marches along y in its plane z, keeping the sums R across planes of rows y - 1, y
+// and y + 1, so each step loads three rows (y + 2 in planes z - 1, z, z + 1). Plane bases are
+// 64-bit, offsets within a plane too. At the x borders the clamped neighbours are the centre vector
+// shifted (a full chunk) or gathered lane by lane (a partial one).
 #include "lanes.clh"
 
 KL_INLINE lanef kl_shape_gather(__global const float* row, int x0, int dx, int nx) {
@@ -57,44 +49,90 @@ KL_INLINE lanef kl_shape_gather(__global const float* row, int x0, int dx, int n
 #endif
 }
 
+#if KL_LANES > 1
+// Whole-vector loads and stores at 4-byte alignment: PoCL's vloadn / vstoren come out as pieces
+// of two floats, a typedef with lowered alignment as one unaligned vector move.
+typedef lanef __attribute__((aligned(4))) kl_unaligned_lanef;
+#define kl_shape_load(p) (*(__global const kl_unaligned_lanef*)(p))
+#define kl_shape_store(v, p) (*(__global kl_unaligned_lanef*)(p) = (v))
+#else
+#define kl_shape_load(p) (*(p))
+#define kl_shape_store(v, p) (*(p) = (v))
+#endif
+
+#if KL_LANES > 1
+// The chunk's lanes shifted by one along x, the neighbour's voxel shifted in: the left (x - 1)
+// and right (x + 1) neighbours from the centre vector and two scalars (shuffle2 index KL_LANES is
+// the second vector's lane 0).
+#if KL_LANES == 4
+#define KL_SHIFT_LEFT ((uint4)(4, 0, 1, 2))
+#define KL_SHIFT_RIGHT ((uint4)(1, 2, 3, 4))
+#elif KL_LANES == 8
+#define KL_SHIFT_LEFT ((uint8)(8, 0, 1, 2, 3, 4, 5, 6))
+#define KL_SHIFT_RIGHT ((uint8)(1, 2, 3, 4, 5, 6, 7, 8))
+#else
+#define KL_SHIFT_LEFT ((uint16)(16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14))
+#define KL_SHIFT_RIGHT ((uint16)(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16))
+#endif
+#endif
+
+// B = (f[x-1] + f[x]) + f[x+1] at the chunk's lanes, x clamped to the row; row points at the
+// row's first voxel. full: the chunk lies inside the row (one vector load and two scalars, the
+// clamped neighbours at the row's ends being its own end lanes); else lane by lane.
+KL_INLINE lanef kl_shape_row(__global const float* row, int x0, int nx, bool full) {
+    if (full) {
+        const lanef c = kl_shape_load(row + x0);
+        const float before = row[max(x0 - 1, 0)], after = row[min(x0 + KL_LANES, nx - 1)];
+#if KL_LANES > 1
+        return (shuffle2(c, (lanef)(before), KL_SHIFT_LEFT) + c) +
+               shuffle2(c, (lanef)(after), KL_SHIFT_RIGHT);
+#else
+        return (before + c) + after;
+#endif
+    }
+    return (kl_shape_gather(row, x0, -1, nx) + kl_shape_gather(row, x0, 0, nx)) +
+           kl_shape_gather(row, x0, 1, nx);
+}
+
+#ifndef KL_SHAPE_ROWS
+#define KL_SHAPE_ROWS 4
+#endif
+
 __kernel void shape_filter_lanes(__global const float* f, __global float* g, int4 n) {
-    const int y = get_global_id(0), z = get_global_id(1);
-    if (y >= n.y || z >= n.z)
+    const int y0 = get_global_id(0) * KL_SHAPE_ROWS, z = get_global_id(1);
+    if (y0 >= n.y || z >= n.z)
         return;
-    __global const float* rows[9];
-    for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy) {
-            const size_t base = ((size_t)clamp(z + dz, 0, n.z - 1) * (size_t)n.y +
-                                 (size_t)clamp(y + dy, 0, n.y - 1)) *
-                                (size_t)n.x;
-            rows[(dz + 1) * 3 + dy + 1] = f + base;
-        }
-    __global float* out = g + ((size_t)z * (size_t)n.y + (size_t)y) * (size_t)n.x;
-    __global const float* centre = rows[4];
+    const size_t sz = (size_t)n.x * (size_t)n.y;
+    __global const float* planeM = f + (size_t)max(z - 1, 0) * sz;
+    __global const float* plane0 = f + (size_t)z * sz;
+    __global const float* planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
+    // Rows y0 - 1 .. y0 + KL_SHAPE_ROWS (clamped), as offsets within a plane.
+    size_t row[KL_SHAPE_ROWS + 2];
+    for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
+        row[k] = (size_t)clamp(y0 - 1 + k, 0, n.y - 1) * (size_t)n.x;
+    const int rows = min(KL_SHAPE_ROWS, n.y - y0);
+    __global float* out = g + (size_t)z * sz;
     for (int x0 = 0; x0 < n.x; x0 += KL_LANES) {
-        lanef sum = (lanef)(0.0f), mid;
-        if (x0 >= 1 && x0 + KL_LANES < n.x) {
-            for (int r = 0; r < 9; ++r) {
-                __global const float* p = rows[r] + x0;
-                sum += kl_vload(p - 1);
-                sum += kl_vload(p);
-                sum += kl_vload(p + 1);
+        const bool full = x0 + KL_LANES <= n.x;
+        lanef across[KL_SHAPE_ROWS + 2];
+        for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
+            across[k] = (kl_shape_row(planeM + row[k], x0, n.x, full) +
+                         kl_shape_row(plane0 + row[k], x0, n.x, full)) +
+                        kl_shape_row(planeP + row[k], x0, n.x, full);
+        const int count = min(KL_LANES, n.x - x0);
+        for (int j = 0; j < KL_SHAPE_ROWS; ++j) {
+            if (j >= rows)
+                break;
+            __global const float* p = plane0 + row[j + 1];
+            const lanef mid = full ? kl_shape_load(p + x0) : kl_shape_gather(p, x0, 0, n.x);
+            const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
+            __global float* o = out + row[j + 1] + x0;
+            if (count == KL_LANES) {
+                kl_shape_store(value, o);
+            } else {
+                for (int i = 0; i < count; ++i)
+                    o[i] = kl_lane(value, i);
             }
-            mid = kl_vload(centre + x0);
-        } else {
-            for (int r = 0; r < 9; ++r) {
-                sum += kl_shape_gather(rows[r], x0, -1, n.x);
-                sum += kl_shape_gather(rows[r], x0, 0, n.x);
-                sum += kl_shape_gather(rows[r], x0, 1, n.x);
-            }
-            mid = kl_shape_gather(centre, x0, 0, n.x);
-        }
-        const lanef value = 28.0f * mid - sum;
-        if (x0 + KL_LANES <= n.x) {
-            kl_vstore(value, out + x0);
-        } else {
-            for (int j = 0; j < n.x - x0; ++j)
-                out[x0 + j] = kl_lane(value, j);
         }
     }
 }

@@ -75,7 +75,8 @@ std::vector<float> filterWith(const Volume& v, bool lanes) {
 TEST_CASE("shape filter in lanes is the per-voxel filter bit for bit", "[shape]") {
     for (const glm::ivec3 dims :
          {glm::ivec3{37, 5, 4}, glm::ivec3{16, 3, 2}, glm::ivec3{17, 2, 3}, glm::ivec3{1, 4, 3},
-          glm::ivec3{5, 1, 1}, glm::ivec3{33, 9, 1}, glm::ivec3{2, 2, 2}}) {
+          glm::ivec3{5, 1, 1}, glm::ivec3{33, 9, 1}, glm::ivec3{2, 2, 2}, glm::ivec3{32, 3, 2},
+          glm::ivec3{48, 2, 3}}) {
         const Volume v = test::randomVolume(dims, {1, 1, 1}, std::uint32_t(dims.x * 7 + dims.y));
         INFO(dims.x << "x" << dims.y << "x" << dims.z);
         const auto lanes = filterWith(v, true);
