@@ -258,7 +258,7 @@ void runRender(const RenderOptions& given) {
     ConsoleProgress progress(progressStyleFor(stderr, o.quiet));
     const ProgressScope progressScope(&progress);
     const auto t0 = Clock::now();
-    const Volume volume = loadVolume(o);
+    Volume volume = loadVolume(o);
     const TransferFunction tf = chooseTransferFunction(o.tf, o.tfName, o.volume);
     const auto t1 = Clock::now();
 
@@ -286,6 +286,9 @@ void runRender(const RenderOptions& given) {
             f.light.scale = plan->choice.lightScale;
         }
         renderer = std::make_unique<Renderer>(ctx, volume, tf);
+        // The Renderer holds what it needs on the device (and its brick grid): the host's float
+        // copy of the data goes (4 bytes per voxel).
+        std::vector<float>().swap(volume.f);
         renderer->setKeepFloatCopies(plan->choice.keepFloat);
         renderer->setEmptySpaceSkipping(!o.noSkip);
         renderer->setLaneSweep(!o.noLanes);
