@@ -326,9 +326,11 @@ def test_every_render_flag_is_a_keyword():
     # What an in-memory call has no use for: files and batches (a loop in Python), the volume's
     # on-disk layout (the array has it; read_volume takes dims, type, big_endian), --profile
     # (Renderer.stats()), --scene-size (keylight.scene(n)), --view (not offered), --help, --quiet
-    # (progress lines on stderr).
+    # (progress lines on stderr), --storage and --memory-limit (the command's memory plan: a
+    # Python renderer allocates what the call asks for).
     not_applicable = {"output", "float", "force", "dims", "type", "big-endian", "scene-size",
-                      "turntable", "lights", "view", "profile", "help", "quiet"}
+                      "turntable", "lights", "view", "profile", "help", "quiet", "storage",
+                      "memory-limit"}
     keywords = {k.replace("_", "-") for k in keylight.RENDER_KEYWORDS}
     assert flags - constructor - not_applicable == keywords
 
