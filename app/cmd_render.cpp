@@ -71,14 +71,19 @@ Volume loadVolume(const RenderOptions& o) {
     const RawVolume raw = readVolume(o.volume, layout);
     const std::optional<glm::dvec2> window = parseWindow("--window", o.window);
     // The data is normalized to float on the host before upload (4 bytes per voxel): say so
-    // instead of failing with bad_alloc where the host cannot hold it.
+    // instead of failing with bad_alloc where the host (or the --memory-limit cap) cannot hold it.
     const std::uint64_t floatBytes = std::uint64_t(raw.voxelCount()) * sizeof(float);
-    if (const auto available = hostMemAvailable(); available && floatBytes > *available)
+    const std::optional<std::uint64_t> available = hostMemAvailable(),
+                                       cap = memoryLimit(o.memoryLimit);
+    const bool capped = cap && (!available || *cap < *available);
+    if (const auto usable = capped ? cap : available; usable && floatBytes > *usable)
         throw InputError(o.volume + ": its " + std::to_string(raw.dims.x) + "x" +
                          std::to_string(raw.dims.y) + "x" + std::to_string(raw.dims.z) +
                          " voxels normalized to float need " + gib(floatBytes) +
-                         " of host memory, but " + gib(*available) +
-                         " is available (MemAvailable); use a smaller or cropped volume");
+                         " of host memory, but " + gib(*usable) +
+                         (capped ? " is the memory limit (--memory-limit / KEYLIGHT_MEMORY_LIMIT)"
+                                 : " is available (MemAvailable)") +
+                         "; use a smaller or cropped volume");
     Volume volume = normalize(raw, window);
     std::fprintf(stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
                  o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z,

@@ -77,25 +77,30 @@ std::optional<std::uint64_t> parseByteSize(const std::string& text) {
     return std::uint64_t(bytes);
 }
 
-MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText) {
-    MemoryBudget b;
-    b.globalBytes = device.globalMemBytes;
-    b.maxAllocBytes = device.maxAllocBytes;
-    if (!device.isGpu)
-        b.hostAvailable = hostMemAvailable();
+std::optional<std::uint64_t> memoryLimit(const std::string& limitText) {
     std::string text = limitText, source = "--memory-limit";
     if (text.empty())
         if (const char* env = std::getenv("KEYLIGHT_MEMORY_LIMIT"); env && *env) {
             text = env;
             source = "KEYLIGHT_MEMORY_LIMIT";
         }
-    if (!text.empty()) {
-        b.limit = parseByteSize(text);
-        if (!b.limit)
-            throw InputError(source + " '" + text +
-                             "': expected a positive size in bytes, or with K, M, G or T (binary "
-                             "units), e.g. 512M or 1.5G");
-    }
+    if (text.empty())
+        return std::nullopt;
+    const auto limit = parseByteSize(text);
+    if (!limit)
+        throw InputError(source + " '" + text +
+                         "': expected a positive size in bytes, or with K, M, G or T (binary "
+                         "units), e.g. 512M or 1.5G");
+    return limit;
+}
+
+MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText) {
+    MemoryBudget b;
+    b.globalBytes = device.globalMemBytes;
+    b.maxAllocBytes = device.maxAllocBytes;
+    if (!device.isGpu)
+        b.hostAvailable = hostMemAvailable();
+    b.limit = memoryLimit(limitText);
     return b;
 }
 

@@ -32,6 +32,9 @@ struct MemoryBudget {
 std::optional<std::uint64_t> hostMemAvailable();
 /// "1073741824", "512M", "1.5G", "2GiB", "64k": bytes (K, M, G, T binary); nullopt otherwise.
 std::optional<std::uint64_t> parseByteSize(const std::string& text);
+/// The cap: limitText is the --memory-limit flag ("" then $KEYLIGHT_MEMORY_LIMIT, nullopt when
+/// neither is set); InputError naming the flag or variable for a bad size.
+std::optional<std::uint64_t> memoryLimit(const std::string& limitText);
 /// The budget of a device: limitText is the --memory-limit flag ("" then $KEYLIGHT_MEMORY_LIMIT);
 /// InputError naming the flag or variable for a bad size.
 MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText);

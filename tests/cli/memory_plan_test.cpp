@@ -118,3 +118,25 @@ TEST_CASE("render plans its memory and fits it under a cap", "[cli][memory]") {
         CHECK(has(bad.err, name));
     }
 }
+
+TEST_CASE("a volume whose float copy exceeds the cap stops before normalizing", "[cli][memory]") {
+    const fs::path dir = keylight::test::scratchDir("cli_memory_plan_host");
+    {
+        std::ofstream raw(dir / "cube.raw", std::ios::binary);
+        const std::string bytes(32 * 32 * 32, '\x40');
+        raw.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    const std::string volume =
+        " '" + (dir / "cube.raw").string() + "' --dims 32,32,32 --type uint8";
+    // 32^3 voxels as float are 128 KiB.
+    const Run capped = render(dir, "KEYLIGHT_MEMORY_LIMIT=100K", volume);
+    INFO(capped.err);
+    CHECK(capped.status == 1);
+    CHECK(has(capped.err, "cube.raw: its 32x32x32 voxels normalized to float need 0.12 MiB"));
+    CHECK(has(capped.err, "is the memory limit"));
+    CHECK(!fs::exists(dir / "image.png"));
+    const Run fits = render(dir, "", volume);
+    INFO(fits.err);
+    CHECK(fits.status == 0);
+    CHECK(fs::exists(dir / "image.png"));
+}
