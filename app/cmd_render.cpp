@@ -58,7 +58,9 @@ struct RenderOptions : ParamFlags {
     bool use(const char* flag) const { return view.empty() || cmd->count(flag) > 0; }
 };
 
-Volume loadVolume(const RenderOptions& o) {
+// The volume with its window; for the OpenCL backend, uint8 / uint16 / int16 data stays in its
+// own type in `typed` (uploaded as stored, host/device_data.h) and the Volume's f stays empty.
+Volume loadVolume(const RenderOptions& o, std::optional<RawVolume>& typed) {
     if (o.volume.empty()) {
         if (o.sceneSize < 8 || o.sceneSize > 1024)
             throw InputError("--scene-size " + std::to_string(o.sceneSize) +
@@ -68,15 +70,18 @@ Volume loadVolume(const RenderOptions& o) {
         return makeBuiltinScene(o.sceneSize);
     }
     const std::optional<RawLayout> layout = parseRawLayout(o.dims, o.type, o.spacing, o.bigEndian);
-    const RawVolume raw = readVolume(o.volume, layout);
+    RawVolume raw = readVolume(o.volume, layout);
     const std::optional<glm::dvec2> window = parseWindow("--window", o.window);
+    const bool keepTyped =
+        o.backend != "reference" && (raw.type == VoxelType::UInt8 ||
+                                     raw.type == VoxelType::UInt16 || raw.type == VoxelType::Int16);
     // The data is normalized to float on the host before upload (4 bytes per voxel): say so
     // instead of failing with bad_alloc where the host (or the --memory-limit cap) cannot hold it.
     const std::uint64_t floatBytes = std::uint64_t(raw.voxelCount()) * sizeof(float);
     const std::optional<std::uint64_t> available = hostMemAvailable(),
                                        cap = memoryLimit(o.memoryLimit);
     const bool capped = cap && (!available || *cap < *available);
-    if (const auto usable = capped ? cap : available; usable && floatBytes > *usable)
+    if (const auto usable = capped ? cap : available; !keepTyped && usable && floatBytes > *usable)
         throw InputError(o.volume + ": its " + std::to_string(raw.dims.x) + "x" +
                          std::to_string(raw.dims.y) + "x" + std::to_string(raw.dims.z) +
                          " voxels normalized to float need " + gib(floatBytes) +
@@ -84,7 +89,7 @@ Volume loadVolume(const RenderOptions& o) {
                          (capped ? " is the memory limit (--memory-limit / KEYLIGHT_MEMORY_LIMIT)"
                                  : " is available (MemAvailable)") +
                          "; use a smaller or cropped volume");
-    Volume volume = normalize(raw, window);
+    Volume volume = keepTyped ? normalizedWindow(raw, window) : normalize(raw, window);
     std::fprintf(stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
                  o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z,
                  voxelTypeName(raw.type), volume.spacing.x, volume.spacing.y, volume.spacing.z,
@@ -96,6 +101,8 @@ Volume loadVolume(const RenderOptions& o) {
         std::fprintf(stderr, "keylight: %s: world (%s) box [%g, %g] x [%g, %g] x [%g, %g]\n",
                      o.volume.c_str(), raw.space.c_str(), lo.x, hi.x, lo.y, hi.y, lo.z, hi.z);
     }
+    if (keepTyped)
+        typed = std::move(raw);
     return volume;
 }
 
@@ -272,7 +279,8 @@ void runRender(const RenderOptions& given) {
     ConsoleProgress progress(progressStyleFor(stderr, o.quiet));
     const ProgressScope progressScope(&progress);
     const auto t0 = Clock::now();
-    Volume volume = loadVolume(o);
+    std::optional<RawVolume> typed;
+    Volume volume = loadVolume(o, typed);
     const TransferFunction tf = chooseTransferFunction(o.tf, o.tfName, o.volume);
     const auto t1 = Clock::now();
 
@@ -292,14 +300,20 @@ void runRender(const RenderOptions& given) {
         budget = memoryBudget(ctx->info(), o.memoryLimit);
         const bool fixed = o.storage == "fixed" || o.cmd->count("--light-storage") > 0 ||
                            o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
-        plan = chooseStorage(memoryDemand(volume.dims, ctx->usesImages(), frames), *budget,
-                             frames.front(), fixed);
+        MemoryDemand demand = memoryDemand(volume.dims, ctx->usesImages(), frames);
+        if (typed)
+            if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
+                                                    ctx->usesImages()))
+                demand.dataBytesPerVoxel = format->bytesPerVoxel();
+        plan = chooseStorage(demand, *budget, frames.front(), fixed);
         for (RenderParams& f : frames) {
             f.lightStorage = plan->choice.light;
             f.shapeStorage = plan->choice.shape;
             f.light.scale = plan->choice.lightScale;
         }
-        renderer = std::make_unique<Renderer>(ctx, volume, tf);
+        renderer = typed ? std::make_unique<Renderer>(ctx, volume, *typed, tf)
+                         : std::make_unique<Renderer>(ctx, volume, tf);
+        typed.reset(); // the stored bytes are on the device
         // The Renderer holds what it needs on the device (and its brick grid): the host's float
         // copy of the data goes (4 bytes per voxel).
         std::vector<float>().swap(volume.f);

@@ -136,14 +136,15 @@ double RawVolume::value(std::size_t i) const {
                     [p](auto* t) { return double(load<std::remove_pointer_t<decltype(t)>>(p)); });
 }
 
-Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
+namespace {
+Volume normalizeImpl(const RawVolume& raw, std::optional<glm::dvec2> window, bool fill) {
     const std::size_t n = raw.voxelCount();
     KEYLIGHT_CHECK(n > 0, describe(raw) + " has no voxels");
     KEYLIGHT_CHECK(raw.bytes.size() == n * voxelSize(raw.type),
                    describe(raw) + ": " + std::to_string(raw.bytes.size()) + " bytes for " +
                        std::to_string(n) + " voxels of " + voxelTypeName(raw.type));
 
-    const ProgressStage stage("normalizing");
+    const ProgressStage stage(fill ? "normalizing" : "checking the data");
     // M2: a NaN would poison every ray that touches it; name the voxel so the user can find it.
     if (raw.type == VoxelType::Float32 || raw.type == VoxelType::Float64) {
         for (std::size_t i = 0; i < n; ++i) {
@@ -189,6 +190,8 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
     vol.windowFromData = fromData;
     vol.name = raw.source.empty() ? std::string("volume")
                                   : std::filesystem::path(raw.source).filename().string();
+    if (!fill)
+        return vol;
     vol.f.resize(n);
     // Divide rather than multiply by a reciprocal, so uint8 gives exactly v/255 (M2).
     // A float64 window as wide as [-DBL_MAX, DBL_MAX] overflows hi - lo; halving every term keeps
@@ -209,6 +212,15 @@ Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
         }
     });
     return vol;
+}
+} // namespace
+
+Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window) {
+    return normalizeImpl(raw, window, true);
+}
+
+Volume normalizedWindow(const RawVolume& raw, std::optional<glm::dvec2> window) {
+    return normalizeImpl(raw, window, false);
 }
 
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name) {

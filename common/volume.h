@@ -81,6 +81,9 @@ struct Volume {
 /// NaN/Inf voxel.
 inline constexpr int kFewValues = 16;
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
+/// normalize() without f (left empty): the checks, the window and the metadata, for data that
+/// goes to the device in its own type (host/device_data.h).
+Volume normalizedWindow(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
 
 /// A volume made in memory from a function, for tests and the built-in scene.
 Volume makeVolume(glm::ivec3 dims, glm::dvec3 spacing, std::vector<float> f, std::string name);

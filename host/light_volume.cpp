@@ -137,11 +137,13 @@ glm::vec2 clearEnds(const std::vector<glm::vec4>& table) {
 }
 
 LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty,
-                                                 int lanes)
+                                                 int lanes, const std::string& dataOptions)
     : ctx_(ctx), lanes_(lanes) {
     if (lanes != 1 && ctx.usesImages())
         throw Error("the lane-packed light sweep needs buffer sampling");
     std::string options = "-DKL_LANES=" + std::to_string(lanes);
+    if (!dataOptions.empty())
+        options += " " + dataOptions;
     if (ctx.usesImages())
         options += " -DKL_USE_IMAGES";
     if (rdrs10)

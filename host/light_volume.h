@@ -45,7 +45,9 @@ public:
     /// lanes: cells per work-item (KL_LANES of kernels/light_sweep.cl): 1 on GPUs and with
     /// images; kCpuLanes on CPU devices, which needs buffer sampling and fewer than 2^31 voxels.
     /// Same numbers within rounding.
-    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty, int lanes);
+    /// dataOptions: the data's stored type (host/device_data.h; empty: float f).
+    LightPropagationKernels(ClContext& ctx, bool rdrs10, bool skipEmpty, int lanes,
+                            const std::string& dataOptions = "");
     /// The lane width on CPU devices (AVX-512: one register of floats).
     static constexpr int kCpuLanes = 16;
     /// Rows of a slice per work-item of light_step, the one-enqueue-per-slice form used with

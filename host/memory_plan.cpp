@@ -127,7 +127,11 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
         return bytes;
     };
     // Held throughout: the data (and its image), the tables, the occupancy grid, the image.
-    std::uint64_t base = add("data volume (float)", n * 4, true);
+    const std::uint64_t db = d.dataBytesPerVoxel;
+    std::uint64_t base = add(db == 4 ? std::string("data volume (float)")
+                                     : "data volume (" + std::to_string(db) + " byte" +
+                                           (db == 1 ? "" : "s") + " per voxel, as stored)",
+                             n * db, true);
     if (d.images)
         base += add("data volume image (float)", n * 4, true);
     const glm::ivec3 bricks = (d.dims + kBrickEdge - 1) / kBrickEdge;
@@ -154,7 +158,7 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
                      (LightPropagationKernels::kRingSlots + 1) * slot * 16, choice.keepFloat);
         if (!d.images && m == d.dims) // scale 1 on buffers: sweeps along x read a y-fastest copy
             sweep +=
-                add("data volume, y-fastest copy (light sweeps along x)", n * 4, choice.keepFloat);
+                add("data volume, y-fastest copy (light sweeps along x)", n * db, choice.keepFloat);
         if (!floatSampled)
             lightStored = add(std::string("light volume (") + storageName(choice.light) +
                                   (d.images ? ", image)" : ")"),

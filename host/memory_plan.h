@@ -61,6 +61,9 @@ struct MemoryDemand {
     bool lightVolume = false; ///< some frame samples the light volume
     bool shape = false;       ///< some frame samples g
     glm::ivec2 imageSize{0};
+    /// The data's bytes per voxel on the device: 4 (float f), or its file's type where it is
+    /// uploaded as stored (host/device_data.h: 1 for uint8, 2 for uint16 / int16).
+    std::uint64_t dataBytesPerVoxel = 4;
 };
 MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<RenderParams>& frames);
 

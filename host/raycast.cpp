@@ -102,7 +102,7 @@ void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& 
 }
 
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage, int lanes) {
+                           StorageOptions storage, int lanes, const std::string& dataOptions) {
     const Cues cues = cuesOf(mode);
     std::string options = "-DKL_LANES=" + std::to_string(lanes);
     if (cues.lightVolume && storage.light == Storage::Half)
@@ -125,20 +125,22 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_USE_IMAGES";
     if (skipEmpty)
         options += " -DKL_SKIP_EMPTY";
+    if (!dataOptions.empty())
+        options += " " + dataOptions;
     return options;
 }
 
 RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                             StorageOptions storage, int lanes)
+                             StorageOptions storage, int lanes, const std::string& dataOptions)
     : ctx_(ctx), lanes_(lanes) {
     if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
         throw Error("the ray cast's lane width must be 1, 4, 8 or 16, got " +
                     std::to_string(lanes));
     if (lanes != 1 && ctx.usesImages())
         throw Error("the lane-packed ray cast needs buffer sampling");
-    kernel_ = ctx.programs().kernel(
-        "raycast.cl", "raycast",
-        raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty, storage, lanes));
+    kernel_ = ctx.programs().kernel("raycast.cl", "raycast",
+                                    raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty,
+                                                   storage, lanes, dataOptions));
 }
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,

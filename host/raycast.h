@@ -38,7 +38,8 @@ struct StorageOptions {
 /// -DKL_ORTHO, -DKL_USE_IMAGES, and the stored formats of the volumes the cues sample
 /// (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...).
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage = {}, int lanes = 1);
+                           StorageOptions storage = {}, int lanes = 1,
+                           const std::string& dataOptions = "");
 
 class RaycastKernel {
 public:
@@ -46,8 +47,9 @@ public:
     static constexpr int kCpuLanes = 8;
     /// lanes: rays per work-item, 1 (any sampling, any volume size) or 4, 8, 16 (buffer
     /// sampling, fewer than 2^31 voxels and light values).
+    /// dataOptions: the data's stored type (host/device_data.h; empty: float f).
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                  StorageOptions storage = {}, int lanes = 1);
+                  StorageOptions storage = {}, int lanes = 1, const std::string& dataOptions = "");
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind.
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,

@@ -29,14 +29,38 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         throw InputError("volume '" + volume.name +
                          "' has no voxels or a size that disagrees "
                          "with its dimensions");
-    const std::size_t bytes = volume.f.size() * sizeof(float);
-    volumeBuffer_ = allocate(bytes, "the data volume");
-    withClErrors("uploading the volume", [&] {
-        ctx_->queue().enqueueWriteBuffer(volumeBuffer_, CL_TRUE, 0, bytes, volume.f.data());
-    });
+    upload(volume.f.data(), volume.f.size(), buildMinMaxGrid(volume), volume.name, tf);
+}
+
+Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& window, const RawVolume& raw,
+                   const TransferFunction& tf)
+    : ctx_(std::move(ctx)), dims_(raw.dims), spacing_(raw.spacing),
+      window_(window.windowLo, window.windowHi) {
+    if (raw.voxelCount() == 0 || raw.bytes.size() != raw.voxelCount() * voxelSize(raw.type) ||
+        window.dims != raw.dims)
+        throw InputError("volume '" + window.name +
+                         "' has no voxels or a size that disagrees with its dimensions");
+    if (const auto typed = typedDataFormat(raw.type, window_.x, window_.y, ctx_->usesImages())) {
+        dataFormat_ = *typed;
+        upload(raw.bytes.data(), raw.voxelCount(), buildMinMaxGrid(raw, dataFormat_), window.name,
+               tf);
+    } else if (window.f.size() == window.voxelCount()) {
+        upload(window.f.data(), window.f.size(), buildMinMaxGrid(window), window.name, tf);
+    } else {
+        const Volume f = normalize(raw, window_);
+        upload(f.f.data(), f.f.size(), buildMinMaxGrid(f), window.name, tf);
+    }
+}
+
+void Renderer::upload(const void* data, std::size_t voxels, MinMaxGrid grid,
+                      const std::string& name, const TransferFunction& tf) {
+    const std::size_t bytes = voxels * dataFormat_.bytesPerVoxel();
+    volumeBuffer_ = allocate(bytes, "the data volume ('" + name + "')");
+    withClErrors("uploading the volume",
+                 [&] { ctx_->queue().enqueueWriteBuffer(volumeBuffer_, CL_TRUE, 0, bytes, data); });
     ctx_->countUpload(bytes);
     // The lane kernels (CPU devices) index the data with 32-bit lanes.
-    lanesFit_ = !ctx_->usesImages() && std::uint64_t(volume.voxelCount()) < kLaneIndexLimit;
+    lanesFit_ = !ctx_->usesImages() && std::uint64_t(voxels) < kLaneIndexLimit;
     dummyBuffer_ = allocate(sizeof(cl_float4), "a placeholder buffer");
     if (ctx_->usesImages()) {
         volumeImage_ = imageFromBuffer(
@@ -47,7 +71,7 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         });
     }
     transferBuffer_ = allocate(sizeof(cl_float4) * kTransferTableSize, "the transfer function");
-    minMax_ = buildMinMaxGrid(volume);
+    minMax_ = std::move(grid);
     occupancyBuffer_ = allocate(minMax_.minMax.size(), "the occupancy grid");
     setTransferFunction(tf);
 }
@@ -113,7 +137,7 @@ void Renderer::computeShape() {
         return;
     shapeBuffer_ =
         allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
-    ShapeFilterKernel filter(*ctx_, lightLanes_ && lanesFit_);
+    ShapeFilterKernel filter(*ctx_, lightLanes_ && lanesFit_, dataFormat_.options());
     const ProgressStage stage("shape pre-pass");
     filter(volumeBuffer_, *shapeBuffer_, dims_);
     if (stage.reporting()) // the stage's time is the kernel's
@@ -204,7 +228,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     const int lanes = lightLanes_ && lanesFit_ ? LightPropagationKernels::kCpuLanes : 1;
     auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
-        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes);
+        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes,
+                                                            dataFormat_.options());
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
@@ -220,7 +245,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         } else if (sliced) {
             if (!transposedBuffer_) {
                 transposedBuffer_ =
-                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float),
+                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
                              "the data volume's y-fastest copy (light sweeps along x)");
                 kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_);
             }
@@ -327,11 +352,13 @@ Image Renderer::render(const RenderParams& params) {
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
     const int lanes =
         rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit ? RaycastKernel::kCpuLanes : 1;
-    auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
-                                                   ctx_->usesImages(), skipEmpty_, storage, lanes)];
+    auto& raycast =
+        raycastKernels_[raycastOptions(params.mode, params.camera.orthographic, ctx_->usesImages(),
+                                       skipEmpty_, storage, lanes, dataFormat_.options())];
     if (!raycast)
-        raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
-                                                  skipEmpty_, storage, lanes);
+        raycast =
+            std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
+                                            skipEmpty_, storage, lanes, dataFormat_.options());
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);

@@ -6,6 +6,7 @@
 #include "common/transfer_function.h"
 #include "common/volume.h"
 #include "host/device.h"
+#include "host/device_data.h"
 #include "host/empty_space.h"
 #include "host/light_volume.h"
 #include "host/raycast.h"
@@ -25,6 +26,14 @@ class Renderer {
 public:
     /// Uploads the volume (once) and the transfer function's table.
     Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const TransferFunction& tf);
+    /// The same for data as read from disk: uint8, uint16 and int16 go to buffer devices in their
+    /// own type and are normalized by the kernels through `window`'s M2 window (host/device_data.h;
+    /// window.f may be empty, only its window is used); other types and image devices get
+    /// normalize(raw) as float (window.f where it is filled).
+    Renderer(std::shared_ptr<ClContext> ctx, const Volume& window, const RawVolume& raw,
+             const TransferFunction& tf);
+    /// How the data is stored on the device (Float32: float f).
+    const DeviceDataFormat& dataFormat() const { return dataFormat_; }
 
     /// New transfer function: the light volume is rebuilt on the next frame that needs it.
     void setTransferFunction(const TransferFunction& tf);
@@ -92,6 +101,8 @@ private:
             return storage == o.storage && version == o.version;
         }
     };
+    void upload(const void* data, std::size_t voxels, MinMaxGrid grid, const std::string& name,
+                const TransferFunction& tf);
     LightKey lightKeyOf(const RenderParams& params, bool rdrs10) const;
     void computeShape();
     void ensureShape(Storage storage);
@@ -109,6 +120,7 @@ private:
     glm::ivec3 dims_;
     glm::dvec3 spacing_;
     glm::dvec2 window_;
+    DeviceDataFormat dataFormat_;
     std::vector<glm::vec4> table_;
     std::uint64_t transferVersion_ = 0;
 

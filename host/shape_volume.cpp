@@ -9,12 +9,13 @@ constexpr int kRowsPerItem = 8;   // KL_SHAPE_ROWS of shape_filter_lanes
 constexpr int kItemsPerGroup = 4; // along y: one group covers 16 rows of a plane
 } // namespace
 
-ShapeFilterKernel::ShapeFilterKernel(ClContext& ctx, bool lanes)
+ShapeFilterKernel::ShapeFilterKernel(ClContext& ctx, bool lanes, const std::string& dataOptions)
     : ctx_(ctx), lanes_(lanes),
       kernel_(lanes ? ctx.programs().kernel("shape_filter.cl", "shape_filter_lanes",
                                             "-DKL_LANES=" + std::to_string(kLanes) +
-                                                " -DKL_SHAPE_ROWS=" + std::to_string(kRowsPerItem))
-                    : ctx.programs().kernel("shape_filter.cl", "shape_filter", "")) {}
+                                                " -DKL_SHAPE_ROWS=" + std::to_string(kRowsPerItem) +
+                                                (dataOptions.empty() ? "" : " " + dataOptions))
+                    : ctx.programs().kernel("shape_filter.cl", "shape_filter", dataOptions)) {}
 
 void ShapeFilterKernel::operator()(const cl::Buffer& f, const cl::Buffer& g, glm::ivec3 n) {
     // One name in the kernel statistics for both forms (the recompute tests count it).

@@ -22,8 +22,10 @@
 // transparent at both ends of its table interval (p.clear) skip the table and the transcendentals:
 // their tau is exactly 1. Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the
 // data from an image (KL_LANES 1 only); KL_SKIP_EMPTY skips sampling in bricks the occupancy grid
-// marks empty (general path). Volumes of fewer than 2^31 voxels (32-bit lane indices) for
+// marks empty (general path); KL_DATA_* (data.clh) reads the data, and light_transpose copies it,
+// in its file's type. Volumes of fewer than 2^31 voxels (32-bit lane indices) for
 // KL_LANES > 1.
+#include "data.clh"
 #include "lanes.clh"
 #include "light_store.clh"
 #include "sampling.clh"
@@ -216,15 +218,18 @@ KL_INLINE lanef kl_transfer_channel(__global const float* table, lanei i0, lanef
 // voxel coordinates there. The trilinear rule of docs/model.md with the k-weight 0 (exactly on
 // the slice; at the last slice the rule's weight is 1 on the same voxel). fast: the bilinear
 // corners are the light's (a0, b0), all inside. *visible: the tap point is inside the box.
-KL_INLINE lanef kl_slice_sample(__global const float* slices, const LightParams* p, lanef qa,
+KL_INLINE lanef kl_slice_sample(KL_DATA_BUFFER slices, const LightParams* p, lanef qa,
                              float qb, lanei a0, lanef wa, int b0, float wb, bool fast,
                              lanei* visible) {
     const int nu = p->slice.x, nv = p->slice.y;
-    __global const float* plane = slices + (size_t)p->slice.w * (size_t)p->view.x;
+    KL_DATA_BUFFER plane = slices + (size_t)p->slice.w * (size_t)p->view.x;
     const size_t stride = (size_t)p->view.y;
-    if (fast) {
+    if (fast) { // kl_bilinear_lanes' fast form, the data read through data.clh
         *visible = KL_TRUE;
-        return kl_bilinear_lanes(plane, nu, nv, stride, a0, wa, b0, wb, 0.0f, true);
+        KL_DATA_BUFFER r0 = plane + (size_t)b0 * stride + (size_t)kl_lane_i(a0, 0);
+        KL_DATA_BUFFER r1 = r0 + stride;
+        return mix(mix(kl_vload_data(r0), kl_vload_data(r0 + 1), wa),
+                   mix(kl_vload_data(r1), kl_vload_data(r1 + 1), wa), (lanef)(wb));
     }
     const lanef x = clamp(qa, 0.0f, (float)(nu - 1));
     const float y = clamp(qb, 0.0f, (float)(nv - 1));
@@ -235,8 +240,8 @@ KL_INLINE lanef kl_slice_sample(__global const float* slices, const LightParams*
     const lanef wx = x - kl_convert_lanef(x0);
     const float wy = y - (float)y0;
     const int r0 = y0 * (int)stride, r1 = y1 * (int)stride;
-    const lanef c0 = mix(kl_gather(plane, r0 + x0), kl_gather(plane, r0 + x1), wx);
-    const lanef c1 = mix(kl_gather(plane, r1 + x0), kl_gather(plane, r1 + x1), wx);
+    const lanef c0 = mix(kl_gather_data(plane, r0 + x0), kl_gather_data(plane, r0 + x1), wx);
+    const lanef c1 = mix(kl_gather_data(plane, r1 + x0), kl_gather_data(plane, r1 + x1), wx);
     const lanef ua = qa + 0.5f;
     const float ub = qb + 0.5f;
     *visible = ub >= 0.0f && ub <= (float)nv ? (ua >= 0.0f && ua <= (float)nu) : (lanei)(0);
@@ -245,7 +250,7 @@ KL_INLINE lanef kl_slice_sample(__global const float* slices, const LightParams*
 
 // P = L_prev * tau at the tap points of extended cells ea0 .. ea0 + KL_LANES - 1 of extended row
 // eb (cell (ea - 1, eb - 1)): out[0..2] = rgb, out[3] = the RDRS10 direct factor d.
-KL_INLINE void kl_product(KL_SCALAR_GRID volume, __global const float* slices,
+KL_INLINE void kl_product(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
                           __global const float* transfer, __global const uchar* occupancy,
                           __global const float* ring, const LightParams* p, int ea0, int eb,
                           lanef* out) {
@@ -303,9 +308,9 @@ KL_INLINE void kl_product(KL_SCALAR_GRID volume, __global const float* slices,
         f = (lanef)(0.0f);
         if (kl_any(visible)) {
 #if KL_LANES == 1
-            f = kl_sample_scalar(volume, n, (float3)(ux, uy, uz));
+            f = kl_sample_data(volume, n, (float3)(ux, uy, uz));
 #else
-            f = kl_trilinear(volume, n, ux, uy, uz);
+            f = kl_trilinear_data(volume, n, ux, uy, uz);
 #endif
         }
     }
@@ -341,7 +346,7 @@ KL_INLINE void kl_product(KL_SCALAR_GRID volume, __global const float* slices,
 #endif
 }
 
-__kernel void light_transmit(KL_SCALAR_GRID volume, __global const float* slices,
+__kernel void light_transmit(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
                              __global const float* transfer, __global const uchar* occupancy,
                              __global const float* ring, __global float* product, LightParams p) {
     const int ea0 = get_global_id(0) * KL_LANES, eb = get_global_id(1);
@@ -416,7 +421,7 @@ __kernel void light_gather(__global const float* product, __global float* ring,
 // it stays in the core's cache) and gathering each row from there. The two rows above and below
 // a strip are computed by both neighbours: (R + 2) / R products per cell, for half the enqueues
 // and no product slice in memory. Same products and sums as light_transmit + light_gather.
-__kernel void light_step(KL_SCALAR_GRID volume, __global const float* slices,
+__kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
                          __global const float* transfer, __global const uchar* occupancy,
                          __global float* ring, __global float* scratch, __global float4* light,
                          LightParams p) {
@@ -504,13 +509,13 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
 // The data volume with y fastest, then z, then x (out[(x * nz + z) * ny + y]), so that a slice of
 // a sweep along x (u = y, v = z) is a plane of rows of consecutive floats (light scale 1). One
 // work-item per (y, z) column, KL_LANES values of y at a time.
-__kernel void light_transpose(__global const float* data, __global float* out, int4 dims) {
+__kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims) {
     const int y0 = get_global_id(0) * KL_LANES, z = get_global_id(1), x = get_global_id(2);
     const int nx = dims.x, ny = dims.y, nz = dims.z;
     if (y0 >= ny || z >= nz || x >= nx)
         return;
-    __global float* dst = out + ((size_t)x * (size_t)nz + (size_t)z) * (size_t)ny + (size_t)y0;
-    __global const float* src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + x;
+    __global KL_DATA_T* dst = out + ((size_t)x * (size_t)nz + (size_t)z) * (size_t)ny + (size_t)y0;
+    KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + x;
     for (int j = 0; j < KL_LANES && y0 + j < ny; ++j)
         dst[j] = src[(size_t)j * (size_t)nx];
 }

@@ -13,9 +13,11 @@
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
 //   decoded with p.lightDecode and p.shapeDecode, per corner).
+//   KL_DATA_UINT8 / KL_DATA_UINT16 / KL_DATA_INT16: the data in its file's type (data.clh).
 // With KL_LANES 1 the grids are sampled through sampling.clh and storage.clh (size_t indices, any
 // volume size); with more lanes the loads are gathered lane by lane with 32-bit indices (volumes
 // of fewer than 2^31 voxels and light values).
+#include "data.clh"
 #include "lanes.clh"
 #include "sampling.clh"
 #include "shared_types.clh"
@@ -33,8 +35,8 @@ typedef float3 kl_point;
 KL_INLINE kl_point kl_point_at(int3 n, lanef ux, lanef uy, lanef uz) {
     return (float3)(ux, uy, uz);
 }
-KL_INLINE lanef kl_ray_data(KL_SCALAR_GRID volume, int3 n, const kl_point* at) {
-    return kl_sample_scalar(volume, n, *at);
+KL_INLINE lanef kl_ray_data(KL_DATA_GRID volume, int3 n, const kl_point* at) {
+    return kl_sample_data(volume, n, *at);
 }
 KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
     return kl_sample_shape(shape, n, *at, decode.xy);
@@ -49,7 +51,7 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lan
 
 #ifdef KL_CUE_L
 // The gradient's differences f(u + e_i) - f(u - e_i) (M17).
-KL_INLINE void kl_ray_gradient(KL_SCALAR_GRID volume, int3 n, const kl_point* at, lanef ux,
+KL_INLINE void kl_ray_gradient(KL_DATA_GRID volume, int3 n, const kl_point* at, lanef ux,
                                lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const float3 u = *at;
 #ifndef KL_USE_IMAGES
@@ -61,8 +63,8 @@ KL_INLINE void kl_ray_gradient(KL_SCALAR_GRID volume, int3 n, const kl_point* at
         const int3 i = convert_int3(floor(x));
         const float3 w = x - convert_float3(i);
         const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
-        __global const float* o = volume + (size_t)i.z * sz + (size_t)i.y * sy + (size_t)i.x;
-#define V(dx, dy, dz) o[(dz) * (ptrdiff_t)sz + (dy) * (ptrdiff_t)sy + (dx)]
+        KL_DATA_BUFFER o = volume + (size_t)i.z * sz + (size_t)i.y * sy + (size_t)i.x;
+#define V(dx, dy, dz) kl_data(o, (dz) * (ptrdiff_t)sz + (dy) * (ptrdiff_t)sy + (dx))
 #define TRI(ax, ay, az)                                                                            \
     mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), w.x),                                            \
             mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), w.x), w.y),                              \
@@ -77,12 +79,12 @@ KL_INLINE void kl_ray_gradient(KL_SCALAR_GRID volume, int3 n, const kl_point* at
         return;
     }
 #endif
-    *gx = kl_sample_scalar(volume, n, u + (float3)(1.0f, 0, 0)) -
-          kl_sample_scalar(volume, n, u - (float3)(1.0f, 0, 0));
-    *gy = kl_sample_scalar(volume, n, u + (float3)(0, 1.0f, 0)) -
-          kl_sample_scalar(volume, n, u - (float3)(0, 1.0f, 0));
-    *gz = kl_sample_scalar(volume, n, u + (float3)(0, 0, 1.0f)) -
-          kl_sample_scalar(volume, n, u - (float3)(0, 0, 1.0f));
+    *gx = kl_sample_data(volume, n, u + (float3)(1.0f, 0, 0)) -
+          kl_sample_data(volume, n, u - (float3)(1.0f, 0, 0));
+    *gy = kl_sample_data(volume, n, u + (float3)(0, 1.0f, 0)) -
+          kl_sample_data(volume, n, u - (float3)(0, 1.0f, 0));
+    *gz = kl_sample_data(volume, n, u + (float3)(0, 0, 1.0f)) -
+          kl_sample_data(volume, n, u - (float3)(0, 0, 1.0f));
 }
 #endif
 
@@ -164,8 +166,8 @@ typedef kl_corners8 kl_point;
 KL_INLINE kl_point kl_point_at(int3 n, lanef ux, lanef uy, lanef uz) {
     return kl_corners_lanes(n, ux, uy, uz);
 }
-KL_INLINE lanef kl_ray_data(__global const float* volume, int3 n, const kl_point* at) {
-    return kl_blend(volume, at, 1, 0);
+KL_INLINE lanef kl_ray_data(KL_DATA_GRID volume, int3 n, const kl_point* at) {
+    return kl_blend_data(volume, at);
 }
 KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
     return kl_blend_shape(shape, at, 1, 0, decode.y, decode.x);
@@ -184,7 +186,7 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lan
 // its weights (32 distinct voxels); elsewhere the generic rule. The choice is per lane, by the
 // lane's own position (never by its neighbours), so a sample's value does not depend on where the
 // other rays are: skipping stays bit-exact.
-inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at, lanef ux,
+inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux,
                             lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
     const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
@@ -193,7 +195,7 @@ inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at,
     // Lanes that are not interior read around a safe interior voxel; their result is replaced.
     const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
     const lanef wx = at->wx, wy = at->wy, wz = at->wz;
-#define V(dx, dy, dz) kl_gather(v, base + ((dx) + (dy)*sy + (dz)*sz))
+#define V(dx, dy, dz) kl_gather_data(v, base + ((dx) + (dy)*sy + (dz)*sz))
 #define TRI(ax, ay, az)                                                                            \
     mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
             mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), wx), wy),                                \
@@ -208,13 +210,13 @@ inline void kl_ray_gradient(__global const float* v, int3 n, const kl_point* at,
     const lanei border = shade && !interior;
     if (any(border)) {
         *gx = select(*gx,
-                     kl_trilinear(v, n, ux + 1.0f, uy, uz) - kl_trilinear(v, n, ux - 1.0f, uy, uz),
+                     kl_trilinear_data(v, n, ux + 1.0f, uy, uz) - kl_trilinear_data(v, n, ux - 1.0f, uy, uz),
                      border);
         *gy = select(*gy,
-                     kl_trilinear(v, n, ux, uy + 1.0f, uz) - kl_trilinear(v, n, ux, uy - 1.0f, uz),
+                     kl_trilinear_data(v, n, ux, uy + 1.0f, uz) - kl_trilinear_data(v, n, ux, uy - 1.0f, uz),
                      border);
         *gz = select(*gz,
-                     kl_trilinear(v, n, ux, uy, uz + 1.0f) - kl_trilinear(v, n, ux, uy, uz - 1.0f),
+                     kl_trilinear_data(v, n, ux, uy, uz + 1.0f) - kl_trilinear_data(v, n, ux, uy, uz - 1.0f),
                      border);
     }
 }
@@ -242,7 +244,7 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
-__kernel void raycast(KL_SCALAR_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
+__kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
                       __global const float* transfer, __global const uchar* occupancy,
                       __global float4* image, RaycastParams p) {
     const int px0 = get_global_id(0) * KL_LANES, py = get_global_id(1);

@@ -4,10 +4,11 @@
 // B = (f[x-1] + f[x]) + f[x+1], across planes R = (B[z-1] + B[z]) + B[z+1], S = (R[y-1] + R[y])
 // + R[y+1]; then g = 28 f - S (27 f - (S - f)).
 //   f, g: n.x * n.y * n.z floats, x fastest. shape_filter: one work-item per voxel (GPUs);
-//   shape_filter_lanes: one per row, KL_LANES voxels at a time (CPU devices).
-#include "sampling.clh"
+//   shape_filter_lanes: one per row, KL_LANES voxels at a time (CPU devices). f may be stored in
+//   its file's type (data.clh's KL_DATA_* options), read through kl_data.
+#include "data.clh"
 
-__kernel void shape_filter(__global const float* f, __global float* g, int4 n) {
+__kernel void shape_filter(KL_DATA_BUFFER f, __global float* g, int4 n) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     if (x >= n.x || y >= n.y || z >= n.z)
         return;
@@ -15,16 +16,16 @@ __kernel void shape_filter(__global const float* f, __global float* g, int4 n) {
     const int xm = max(x - 1, 0), xp = min(x + 1, n.x - 1);
     float across[3];
     for (int dy = -1; dy <= 1; ++dy) {
-        __global const float* p = f + (size_t)clamp(y + dy, 0, n.y - 1) * sx;
+        KL_DATA_BUFFER p = f + (size_t)clamp(y + dy, 0, n.y - 1) * sx;
         float rows[3];
         for (int dz = -1; dz <= 1; ++dz) {
-            __global const float* row = p + (size_t)clamp(z + dz, 0, n.z - 1) * sz;
-            rows[dz + 1] = (row[xm] + row[x]) + row[xp];
+            KL_DATA_BUFFER row = p + (size_t)clamp(z + dz, 0, n.z - 1) * sz;
+            rows[dz + 1] = (kl_data(row, xm) + kl_data(row, x)) + kl_data(row, xp);
         }
         across[dy + 1] = (rows[0] + rows[1]) + rows[2];
     }
     const size_t i = (size_t)z * sz + (size_t)y * sx + (size_t)x;
-    g[i] = 28.0f * f[i] - ((across[0] + across[1]) + across[2]);
+    g[i] = 28.0f * kl_data(f, i) - ((across[0] + across[1]) + across[2]);
 }
 
 // The same g, KL_LANES voxels at a time along x (CPU devices, where PoCL runs a work-item's code
@@ -35,16 +36,16 @@ __kernel void shape_filter(__global const float* f, __global float* g, int4 n) {
 // shifted (a full chunk) or gathered lane by lane (a partial one).
 #include "lanes.clh"
 
-KL_INLINE lanef kl_shape_gather(__global const float* row, int x0, int dx, int nx) {
+KL_INLINE lanef kl_shape_gather(KL_DATA_BUFFER row, int x0, int dx, int nx) {
 #if KL_LANES == 1
-    return row[clamp(x0 + dx, 0, nx - 1)];
+    return kl_data(row, clamp(x0 + dx, 0, nx - 1));
 #else
     union {
         lanef v;
         float s[KL_LANES];
     } u;
     for (int j = 0; j < KL_LANES; ++j)
-        u.s[j] = row[clamp(x0 + j + dx, 0, nx - 1)];
+        u.s[j] = kl_data(row, clamp(x0 + j + dx, 0, nx - 1));
     return u.v;
 #endif
 }
@@ -58,6 +59,11 @@ typedef lanef __attribute__((aligned(4))) kl_unaligned_lanef;
 #else
 #define kl_shape_load(p) (*(p))
 #define kl_shape_store(v, p) (*(p) = (v))
+#endif
+#ifdef KL_DATA_TYPED
+#define kl_shape_load_data(p) kl_vload_data(p)
+#else
+#define kl_shape_load_data(p) kl_shape_load(p)
 #endif
 
 #if KL_LANES > 1
@@ -79,10 +85,11 @@ typedef lanef __attribute__((aligned(4))) kl_unaligned_lanef;
 // B = (f[x-1] + f[x]) + f[x+1] at the chunk's lanes, x clamped to the row; row points at the
 // row's first voxel. full: the chunk lies inside the row (one vector load and two scalars, the
 // clamped neighbours at the row's ends being its own end lanes); else lane by lane.
-KL_INLINE lanef kl_shape_row(__global const float* row, int x0, int nx, bool full) {
+KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
     if (full) {
-        const lanef c = kl_shape_load(row + x0);
-        const float before = row[max(x0 - 1, 0)], after = row[min(x0 + KL_LANES, nx - 1)];
+        const lanef c = kl_shape_load_data(row + x0);
+        const float before = kl_data(row, max(x0 - 1, 0)),
+                    after = kl_data(row, min(x0 + KL_LANES, nx - 1));
 #if KL_LANES > 1
         return (shuffle2(c, (lanef)(before), KL_SHIFT_LEFT) + c) +
                shuffle2(c, (lanef)(after), KL_SHIFT_RIGHT);
@@ -98,14 +105,14 @@ KL_INLINE lanef kl_shape_row(__global const float* row, int x0, int nx, bool ful
 #define KL_SHAPE_ROWS 4
 #endif
 
-__kernel void shape_filter_lanes(__global const float* f, __global float* g, int4 n) {
+__kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global float* g, int4 n) {
     const int y0 = get_global_id(0) * KL_SHAPE_ROWS, z = get_global_id(1);
     if (y0 >= n.y || z >= n.z)
         return;
     const size_t sz = (size_t)n.x * (size_t)n.y;
-    __global const float* planeM = f + (size_t)max(z - 1, 0) * sz;
-    __global const float* plane0 = f + (size_t)z * sz;
-    __global const float* planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
+    KL_DATA_BUFFER planeM = f + (size_t)max(z - 1, 0) * sz;
+    KL_DATA_BUFFER plane0 = f + (size_t)z * sz;
+    KL_DATA_BUFFER planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
     // Rows y0 - 1 .. y0 + KL_SHAPE_ROWS (clamped), as offsets within a plane.
     size_t row[KL_SHAPE_ROWS + 2];
     for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
@@ -123,8 +130,8 @@ __kernel void shape_filter_lanes(__global const float* f, __global float* g, int
         for (int j = 0; j < KL_SHAPE_ROWS; ++j) {
             if (j >= rows)
                 break;
-            __global const float* p = plane0 + row[j + 1];
-            const lanef mid = full ? kl_shape_load(p + x0) : kl_shape_gather(p, x0, 0, n.x);
+            KL_DATA_BUFFER p = plane0 + row[j + 1];
+            const lanef mid = full ? kl_shape_load_data(p + x0) : kl_shape_gather(p, x0, 0, n.x);
             const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
             __global float* o = out + row[j + 1] + x0;
             if (count == KL_LANES) {

@@ -12,7 +12,10 @@ set(variants
   "-DKL_CUE_GI -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_BYTE -DKL_SHAPE_HALF -DKL_USE_IMAGES"
   "-DKL_LANES=1 -DKL_SKIP_EMPTY"
-  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY")
+  "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY"
+  "-DKL_DATA_UINT8 -DKL_DATA_SCALE=0x1.010102p-8f -DKL_DATA_OFFSET=0.0f -DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O"
+  "-DKL_LANES=1 -DKL_DATA_UINT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=(-0.5f) -DKL_CUE_L -DKL_SKIP_EMPTY"
+  "-DKL_LANES=16 -DKL_DATA_INT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=0.5f -DKL_RDRS10")
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
   if(NOT name MATCHES "\\.cl$")
@@ -43,7 +46,8 @@ add_executable(kernel_tests
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp
-  memory_plan_test.cpp)
+  memory_plan_test.cpp
+  device_data_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
@@ -53,7 +57,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast recompute skip storage storage-half-g memory)
+  foreach(group build shape light raycast recompute skip storage storage-half-g memory data)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()
