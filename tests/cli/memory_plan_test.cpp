@@ -123,12 +123,13 @@ TEST_CASE("a volume whose float copy exceeds the cap stops before normalizing", 
     const fs::path dir = keylight::test::scratchDir("cli_memory_plan_host");
     {
         std::ofstream raw(dir / "cube.raw", std::ios::binary);
-        const std::string bytes(32 * 32 * 32, '\x40');
+        const std::string bytes(32 * 32 * 32 * 4, '\x40'); // float32 3.0039...
         raw.write(bytes.data(), std::streamsize(bytes.size()));
     }
     const std::string volume =
-        " '" + (dir / "cube.raw").string() + "' --dims 32,32,32 --type uint8";
-    // 32^3 voxels as float are 128 KiB.
+        " '" + (dir / "cube.raw").string() + "' --dims 32,32,32 --type float32";
+    // 32^3 voxels as float are 128 KiB. (uint8, uint16 and int16 go to the device as stored, with
+    // no host float copy: host/device_data.h.)
     const Run capped = render(dir, "KEYLIGHT_MEMORY_LIMIT=100K", volume);
     INFO(capped.err);
     CHECK(capped.status == 1);
@@ -139,4 +140,22 @@ TEST_CASE("a volume whose float copy exceeds the cap stops before normalizing", 
     INFO(fits.err);
     CHECK(fits.status == 0);
     CHECK(fs::exists(dir / "image.png"));
+}
+
+TEST_CASE("uint8 data is planned and held in its stored type", "[cli][memory]") {
+    const fs::path dir = keylight::test::scratchDir("cli_memory_plan_uint8");
+    {
+        std::ofstream raw(dir / "cube8.raw", std::ios::binary);
+        std::string bytes(32 * 32 * 32, '\0');
+        for (std::size_t i = 0; i < bytes.size(); ++i)
+            bytes[i] = char(i % 200);
+        raw.write(bytes.data(), std::streamsize(bytes.size()));
+    }
+    // No host float copy is made, so none is checked; the device plan counts the data as stored.
+    const Run run = render(
+        dir, "", " '" + (dir / "cube8.raw").string() + "' --dims 32,32,32 --type uint8 --mode gi");
+    INFO(run.out << run.err);
+    CHECK(run.status == 0);
+    CHECK(has(run.out, "data volume (1 byte per voxel, as stored)"));
+    CHECK(!has(run.err, "normalized to float"));
 }
