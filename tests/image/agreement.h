@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,33 @@ inline Volume loadDataset(const std::string& name, int stride = 1) {
             for (int x = 0; x < v.dims.x; ++x)
                 v.f[v.index(x, y, z)] = full.at(x * stride, y * stride, z * stride);
     return v;
+}
+
+/// The dataset as stored, every stride-th voxel per axis (loadDataset's voxels before
+/// normalization; keylight render uploads uint8 / uint16 / int16 so, host/device_data.h).
+inline RawVolume loadRawDataset(const std::string& name, int stride = 1) {
+    auto path = datasetPath(name);
+    if (!path)
+        skipTest("dataset " + name + " not found under ../shared/datasets (set KEYLIGHT_DATASETS)");
+    RawVolume full = readVolume(*path);
+    if (stride == 1)
+        return full;
+    RawVolume r = full;
+    r.dims = (full.dims + stride - 1) / stride;
+    r.spacing = full.spacing * double(stride);
+    const std::size_t vs = voxelSize(full.type);
+    r.bytes.assign(r.voxelCount() * vs, 0);
+    std::size_t o = 0;
+    for (int z = 0; z < r.dims.z; ++z)
+        for (int y = 0; y < r.dims.y; ++y)
+            for (int x = 0; x < r.dims.x; ++x, o += vs)
+                std::memcpy(&r.bytes[o],
+                            &full.bytes[((std::size_t(z) * stride * full.dims.y + y * stride) *
+                                             full.dims.x +
+                                         std::size_t(x) * stride) *
+                                        vs],
+                            vs);
+    return r;
 }
 
 /// Largest absolute difference between two equally long sequences.

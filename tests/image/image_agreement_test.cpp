@@ -21,8 +21,12 @@ namespace {
 constexpr double kMinPsnr = 60.0;
 constexpr double kMaxAbs = 5e-4;
 
-void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p) {
-    Renderer renderer(test::testContext(), v, tf);
+// raw: the OpenCL renderer gets the data as stored (its type on the device where it reads it so,
+// host/device_data.h) with v's window, as keylight render does; the reference gets v.
+void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p,
+                  const RawVolume* raw = nullptr) {
+    Renderer renderer =
+        raw ? Renderer(test::testContext(), v, *raw, tf) : Renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
     for (Mode mode : allModes()) {
@@ -84,5 +88,6 @@ TEST_CASE("shared dataset: every mode agrees with the reference", "[dataset-agre
     p.keyLight.direction = {-0.5, -0.4, -0.77};
     if (dataset.find("bonsai") != std::string::npos)
         p.camera.up = UpAxis::PosY;
-    compareModes(v, builtinTransferFunction(presetFor(dataset)), p);
+    const RawVolume raw = test::loadRawDataset(dataset, stride);
+    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw);
 }
