@@ -51,8 +51,8 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lan
 
 #ifdef KL_CUE_L
 // The gradient's differences f(u + e_i) - f(u - e_i) (M17).
-KL_INLINE void kl_ray_gradient(KL_DATA_GRID volume, int3 n, const kl_point* at, lanef ux,
-                               lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+KL_INLINE void kl_ray_gradient(KL_DATA_GRID volume, int3 n, const kl_point* at, lanef ux, lanef uy,
+                               lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const float3 u = *at;
 #ifndef KL_USE_IMAGES
     // Away from the border the six taps share the centre sample's fractional weights, so they
@@ -186,8 +186,8 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lan
 // its weights (32 distinct voxels); elsewhere the generic rule. The choice is per lane, by the
 // lane's own position (never by its neighbours), so a sample's value does not depend on where the
 // other rays are: skipping stays bit-exact.
-inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux,
-                            lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux, lanef uy,
+                            lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
     const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
     const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
                            y < (float)(n.y - 2) && z < (float)(n.z - 2);
@@ -210,13 +210,16 @@ inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux
     const lanei border = shade && !interior;
     if (any(border)) {
         *gx = select(*gx,
-                     kl_trilinear_data(v, n, ux + 1.0f, uy, uz) - kl_trilinear_data(v, n, ux - 1.0f, uy, uz),
+                     kl_trilinear_data(v, n, ux + 1.0f, uy, uz) -
+                         kl_trilinear_data(v, n, ux - 1.0f, uy, uz),
                      border);
         *gy = select(*gy,
-                     kl_trilinear_data(v, n, ux, uy + 1.0f, uz) - kl_trilinear_data(v, n, ux, uy - 1.0f, uz),
+                     kl_trilinear_data(v, n, ux, uy + 1.0f, uz) -
+                         kl_trilinear_data(v, n, ux, uy - 1.0f, uz),
                      border);
         *gz = select(*gz,
-                     kl_trilinear_data(v, n, ux, uy, uz + 1.0f) - kl_trilinear_data(v, n, ux, uy, uz - 1.0f),
+                     kl_trilinear_data(v, n, ux, uy, uz + 1.0f) -
+                         kl_trilinear_data(v, n, ux, uy, uz - 1.0f),
                      border);
     }
 }
