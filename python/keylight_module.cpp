@@ -419,7 +419,9 @@ public:
         } catch (const InputError& e) {
             throw InputError(pythonMessage("Renderer()", e.what()));
         }
-        renderer_ = std::make_unique<Renderer>(ctx_, volume_, transfer);
+        // As keylight render: uint8 / uint16 / int16 go to buffer devices as stored
+        // (host/device_data.h), so both give the same numbers.
+        renderer_ = std::make_unique<Renderer>(ctx_, volume_, raw, transfer);
         std::vector<float>().swap(volume_.f); // on the device now; the reference backend keeps it
     }
 
