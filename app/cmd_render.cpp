@@ -11,6 +11,7 @@
 #include "common/transfer_function.h"
 #include "common/view_state.h"
 #include "common/volume_io.h"
+#include "host/memory_plan.h"
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
 
@@ -52,6 +53,8 @@ struct RenderOptions : ParamFlags {
     int turntable = 0;
     std::string lights;
     std::string view;
+    std::string storage = "auto";
+    std::string memoryLimit;
     DeviceFlags deviceFlags;
     CLI::App* cmd = nullptr;
     /// With --view, only flags given on the command line override the saved view.
@@ -74,7 +77,9 @@ std::string worldBoxText(const Volume& v) {
     return out;
 }
 
-Volume loadVolume(const RenderOptions& o) {
+// The volume with its window; for the OpenCL backend, uint8 / uint16 / int16 data stays in its
+// own type in `typed` (uploaded as stored, host/device_data.h) and the Volume's f stays empty.
+Volume loadVolume(const RenderOptions& o, std::optional<RawVolume>& typed) {
     if (o.volume.empty()) {
         if (o.sceneSize < 8 || o.sceneSize > 1024)
             throw InputError("--scene-size " + std::to_string(o.sceneSize) +
@@ -84,9 +89,26 @@ Volume loadVolume(const RenderOptions& o) {
         return makeBuiltinScene(o.sceneSize);
     }
     const std::optional<RawLayout> layout = parseRawLayout(o.dims, o.type, o.spacing, o.bigEndian);
-    const RawVolume raw = readVolume(o.volume, layout);
+    RawVolume raw = readVolume(o.volume, layout);
     const std::optional<glm::dvec2> window = parseWindow("--window", o.window);
-    Volume volume = normalize(raw, window);
+    const bool keepTyped =
+        o.backend != "reference" && (raw.type == VoxelType::UInt8 ||
+                                     raw.type == VoxelType::UInt16 || raw.type == VoxelType::Int16);
+    // The data is normalized to float on the host before upload (4 bytes per voxel): say so
+    // instead of failing with bad_alloc where the host (or the --memory-limit cap) cannot hold it.
+    const std::uint64_t floatBytes = std::uint64_t(raw.voxelCount()) * sizeof(float);
+    const std::optional<std::uint64_t> available = hostMemAvailable(),
+                                       cap = memoryLimit(o.memoryLimit);
+    const bool capped = cap && (!available || *cap < *available);
+    if (const auto usable = capped ? cap : available; !keepTyped && usable && floatBytes > *usable)
+        throw InputError(o.volume + ": its " + std::to_string(raw.dims.x) + "x" +
+                         std::to_string(raw.dims.y) + "x" + std::to_string(raw.dims.z) +
+                         " voxels normalized to float need " + gib(floatBytes) +
+                         " of host memory, but " + gib(*usable) +
+                         (capped ? " is the memory limit (--memory-limit / KEYLIGHT_MEMORY_LIMIT)"
+                                 : " is available (MemAvailable)") +
+                         "; use a smaller or cropped volume");
+    Volume volume = keepTyped ? normalizedWindow(raw, window) : normalize(raw, window);
     std::fprintf(stderr, "keylight: %s: %dx%dx%d %s, spacing %g,%g,%g, window [%g, %g]%s\n",
                  o.volume.c_str(), volume.dims.x, volume.dims.y, volume.dims.z,
                  voxelTypeName(raw.type), volume.spacing.x, volume.spacing.y, volume.spacing.z,
@@ -94,6 +116,8 @@ Volume loadVolume(const RenderOptions& o) {
                  volume.windowFromData ? " (data min..max; set with --window)" : "");
     if (!raw.space.empty())
         std::fprintf(stderr, "keylight: %s: %s\n", o.volume.c_str(), worldBoxText(volume).c_str());
+    if (keepTyped)
+        typed = std::move(raw);
     return volume;
 }
 
@@ -176,6 +200,51 @@ void printVolumeBytes(const Renderer& renderer, const RenderParams& p) {
                     storageName(p.shapeStorage), mib(b.shapeSampled), mib(b.shapeFloat));
 }
 
+// The storage the frames render with (host/memory_plan.h): the requested one where it fits;
+// otherwise, with `--storage auto` and no explicit storage flags, the smallest change that fits,
+// said in one line; else an InputError with the GiB needed and usable and the flags that fit.
+MemoryPlan chooseStorage(const MemoryDemand& demand, const MemoryBudget& budget,
+                         const RenderParams& p, bool fixed) {
+    const StorageChoice requested{p.lightStorage, p.shapeStorage, p.light.scale, true};
+    const double brightest =
+        std::max({p.keyLight.intensity.x, p.keyLight.intensity.y, p.keyLight.intensity.z});
+    const std::vector<StorageChoice> ladder = storageLadder(requested, brightest <= kHalfMax);
+    const MemoryPlan asked = planMemory(demand, ladder[0]);
+    std::optional<MemoryPlan> fitting;
+    std::size_t step = 0;
+    for (; step < ladder.size() && !fitting; ++step) {
+        MemoryPlan plan = planMemory(demand, ladder[step]);
+        if (plan.fits(budget))
+            fitting = plan;
+    }
+    // Releasing the float working copies changes no image: allowed with fixed storage too.
+    const bool sameStorage = fitting && fitting->choice.light == requested.light &&
+                             fitting->choice.shape == requested.shape &&
+                             fitting->choice.lightScale == requested.lightScale;
+    if (fitting && (sameStorage || !fixed)) {
+        if (!sameStorage)
+            std::fprintf(stderr,
+                         "keylight: --storage auto: %s needs %s, %s allows %s; rendering with "
+                         "%s\n",
+                         choiceFlags(requested).c_str(), gib(asked.peak).c_str(),
+                         budget.tightest().c_str(), gib(budget.usable()).c_str(),
+                         choiceFlags(fitting->choice).c_str());
+        return *fitting;
+    }
+    const std::string need = "the volumes need " + gib(asked.peak) + " (largest allocation " +
+                             gib(asked.largest) + "), but " + gib(budget.usable()) +
+                             " is usable (bound by " + budget.tightest() + "; largest allocation " +
+                             gib(budget.maxAllocBytes) + ")";
+    if (fitting)
+        throw InputError("not enough memory for " + choiceFlags(requested) + ": " + need +
+                         "; these flags would fit: " + choiceFlags(fitting->choice) +
+                         " (or leave the storage flags out: --storage auto picks them)");
+    const MemoryPlan smallest = planMemory(demand, ladder.back());
+    throw InputError("not enough memory: " + need + "; even " + choiceFlags(ladder.back()) +
+                     " needs " + gib(smallest.peak) +
+                     "; use a smaller volume (or raise --memory-limit)");
+}
+
 void runRender(const RenderOptions& given) {
     // A saved view (keylight view's Ctrl+S) supplies volume, transfer function and parameters;
     // flags given on the command line override it.
@@ -207,7 +276,7 @@ void runRender(const RenderOptions& given) {
         throw InputError("--float '" + o.floatOutput + "': expected a .pfm file name");
     // Defaults (or the --view file), then the flags: with --view only those given override it.
     const RenderParams params = makeParams(o, base, [&](const char* flag) { return o.use(flag); });
-    const std::vector<RenderParams> frames = batchFrames(o, params);
+    std::vector<RenderParams> frames = batchFrames(o, params);
     const int count = int(frames.size());
     // Check every output before rendering anything, so a refusal leaves no partial batch.
     for (int i = 0; i < count; ++i)
@@ -247,7 +316,8 @@ void runRender(const RenderOptions& given) {
     ConsoleProgress progress(progressStyleFor(stderr, o.quiet));
     const ProgressScope progressScope(&progress);
     const auto t0 = Clock::now();
-    const Volume volume = loadVolume(o);
+    std::optional<RawVolume> typed;
+    Volume volume = loadVolume(o, typed);
     if (view && o.volume == view->volume)
         if (const std::string why = orientationMismatch(*view, orientationOf(volume)); !why.empty())
             std::fprintf(stderr, "keylight: warning: %s: %s\n", o.view.c_str(), why.c_str());
@@ -256,13 +326,37 @@ void runRender(const RenderOptions& given) {
 
     std::shared_ptr<ClContext> ctx;
     std::unique_ptr<Renderer> renderer;
+    std::optional<MemoryBudget> budget;
+    std::optional<MemoryPlan> plan;
+    std::vector<glm::vec4> table;
     if (o.backend == "reference") {
         if (params.lightStorage != Storage::Float || params.shapeStorage != Storage::Float)
             std::fprintf(stderr, "keylight: the reference renderer works in double precision and "
                                  "ignores --light-storage and --shape-storage\n");
     } else {
         ctx = openContext(o.deviceFlags.device, o.deviceFlags.samplingPath());
-        renderer = std::make_unique<Renderer>(ctx, volume, tf);
+        // The memory plan, before anything is allocated on the device.
+        budget = memoryBudget(ctx->info(), o.memoryLimit);
+        const bool fixed = o.storage == "fixed" || o.cmd->count("--light-storage") > 0 ||
+                           o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
+        MemoryDemand demand = memoryDemand(volume.dims, ctx->usesImages(), frames);
+        if (typed)
+            if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
+                                                    ctx->usesImages()))
+                demand.dataBytesPerVoxel = format->bytesPerVoxel();
+        plan = chooseStorage(demand, *budget, frames.front(), fixed);
+        for (RenderParams& f : frames) {
+            f.lightStorage = plan->choice.light;
+            f.shapeStorage = plan->choice.shape;
+            f.light.scale = plan->choice.lightScale;
+        }
+        renderer = typed ? std::make_unique<Renderer>(ctx, volume, *typed, tf)
+                         : std::make_unique<Renderer>(ctx, volume, tf);
+        typed.reset(); // the stored bytes are on the device
+        // The Renderer holds what it needs on the device (and its brick grid): the host's float
+        // copy of the data goes (4 bytes per voxel).
+        std::vector<float>().swap(volume.f);
+        renderer->setKeepFloatCopies(plan->choice.keepFloat);
         renderer->setEmptySpaceSkipping(!o.noSkip);
         renderer->setLaneSweep(!o.noLanes);
         renderer->setLaneRaycast(!o.noLanes);
@@ -288,6 +382,7 @@ void runRender(const RenderOptions& given) {
         std::printf("volume: %s\n", worldBoxText(volume).c_str());
         if (ctx) {
             printProfile(*ctx, ms(t0, t1), ms(t1, t2));
+            std::printf("%s", describePlan(*plan, *budget).c_str());
             printVolumeBytes(*renderer, frames.back());
         } else
             std::printf("reference renderer: volume load %.1f ms, %d frame(s) %.1f ms\n",
@@ -385,7 +480,18 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--view", o->view,
                     "A view saved by `keylight view` (Ctrl+S): volume, transfer function and "
                     "every parameter; flags given as well override it");
-    cmd->add_flag("--profile", o->profile, "Print time per kernel from OpenCL profiling events");
+    cmd->add_flag("--profile", o->profile,
+                  "Print time per kernel from OpenCL profiling events, and the memory plan");
+    cmd->add_option("--storage", o->storage,
+                    "auto: where the volumes do not fit, take the smallest change that does (8-bit "
+                    "g, half light, a coarser light scale) and say so; fixed: fail instead "
+                    "(explicit --light-storage, --shape-storage or --light-scale fix them too)")
+        ->check(CLI::IsMember({"auto", "fixed"}))
+        ->capture_default_str();
+    cmd->add_option("--memory-limit", o->memoryLimit,
+                    "Cap on the memory the device volumes may use, e.g. 2G or 512M (default "
+                    "$KEYLIGHT_MEMORY_LIMIT; the device's and, on CPU devices, the host's "
+                    "available memory bound it anyway)");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
     cmd->add_option(

@@ -90,6 +90,9 @@ struct Volume {
 /// NaN/Inf voxel.
 inline constexpr int kFewValues = 16;
 Volume normalize(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
+/// normalize() without f (left empty): the checks, the window and the metadata, for data that
+/// goes to the device in its own type (host/device_data.h).
+Volume normalizedWindow(const RawVolume& raw, std::optional<glm::dvec2> window = std::nullopt);
 
 /// The world-space bounding box [lo, hi] of the volume's box (voxel faces, not centres): origin
 /// and orientation applied, so an oblique volume gives the box around its rotated box.

@@ -113,7 +113,8 @@ void setStorageDecode(RaycastParams& p, glm::dvec3 intensity, const ByteWindow& 
 }
 
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
-                           StorageOptions storage, int lanes, Integration integration) {
+                           StorageOptions storage, int lanes, Integration integration,
+                           const std::string& dataOptions) {
     const Cues cues = cuesOf(mode);
     std::string options = "-DKL_LANES=" + std::to_string(lanes);
     if (cues.lightVolume && storage.light == Storage::Half)
@@ -138,11 +139,14 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_SKIP_EMPTY";
     if (integration == Integration::Preintegrated)
         options += " -DKL_PREINTEGRATED";
+    if (!dataOptions.empty())
+        options += " " + dataOptions;
     return options;
 }
 
 RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
-                             StorageOptions storage, int lanes, Integration integration)
+                             StorageOptions storage, int lanes, Integration integration,
+                             const std::string& dataOptions)
     : ctx_(ctx), lanes_(lanes) {
     if (lanes != 1 && lanes != 4 && lanes != 8 && lanes != 16)
         throw Error("the ray cast's lane width must be 1, 4, 8 or 16, got " +
@@ -151,7 +155,7 @@ RaycastKernel::RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool 
         throw Error("the lane-packed ray cast needs buffer sampling");
     kernel_ = ctx.programs().kernel("raycast.cl", "raycast",
                                     raycastOptions(mode, orthographic, ctx.usesImages(), skipEmpty,
-                                                   storage, lanes, integration));
+                                                   storage, lanes, integration, dataOptions));
 }
 
 void RaycastKernel::operator()(const cl::Memory& volume, const cl::Memory& shape,

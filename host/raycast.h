@@ -41,7 +41,8 @@ struct StorageOptions {
 /// (-DKL_LIGHT_HALF, -DKL_SHAPE_BYTE, ...) and -DKL_PREINTEGRATED (M24).
 std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool skipEmpty,
                            StorageOptions storage = {}, int lanes = 1,
-                           Integration integration = Integration::Riemann);
+                           Integration integration = Integration::Riemann,
+                           const std::string& dataOptions = "");
 
 class RaycastKernel {
 public:
@@ -49,11 +50,14 @@ public:
     static constexpr int kCpuLanes = 8;
     /// lanes: rays per work-item, 1 (any sampling, any volume size) or 4, 8, 16 (buffer
     /// sampling, fewer than 2^31 voxels and light values).
+    /// dataOptions: the data's stored type (host/device_data.h; empty: float f).
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
                   StorageOptions storage = {}, int lanes = 1,
-                  Integration integration = Integration::Riemann);
+                  Integration integration = Integration::Riemann,
+                  const std::string& dataOptions = "");
     /// Unused grids (a cue the mode lacks) may be any valid memory object of the right kind;
     /// segments (host/preintegration.h, p.segments.x entries per axis) any buffer for Riemann.
+    /// dataOptions: the data's stored type (DeviceDataFormat::options(), host/device_data.h).
     void operator()(const cl::Memory& volume, const cl::Memory& shape, const cl::Memory& light,
                     const cl::Buffer& transfer, const cl::Buffer& occupancy,
                     const cl::Buffer& image, const RaycastParams& p, const cl::Buffer& segments);

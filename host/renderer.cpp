@@ -30,14 +30,38 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         throw InputError("volume '" + volume.name +
                          "' has no voxels or a size that disagrees "
                          "with its dimensions");
-    const std::size_t bytes = volume.f.size() * sizeof(float);
-    volumeBuffer_ = allocate(bytes, "the data volume");
-    withClErrors("uploading the volume", [&] {
-        ctx_->queue().enqueueWriteBuffer(volumeBuffer_, CL_TRUE, 0, bytes, volume.f.data());
-    });
+    upload(volume.f.data(), volume.f.size(), buildMinMaxGrid(volume), volume.name, tf);
+}
+
+Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& window, const RawVolume& raw,
+                   const TransferFunction& tf)
+    : ctx_(std::move(ctx)), dims_(raw.dims), spacing_(raw.spacing),
+      orientation_(window.orientation), window_(window.windowLo, window.windowHi) {
+    if (raw.voxelCount() == 0 || raw.bytes.size() != raw.voxelCount() * voxelSize(raw.type) ||
+        window.dims != raw.dims)
+        throw InputError("volume '" + window.name +
+                         "' has no voxels or a size that disagrees with its dimensions");
+    if (const auto typed = typedDataFormat(raw.type, window_.x, window_.y, ctx_->usesImages())) {
+        dataFormat_ = *typed;
+        upload(raw.bytes.data(), raw.voxelCount(), buildMinMaxGrid(raw, dataFormat_), window.name,
+               tf);
+    } else if (window.f.size() == window.voxelCount()) {
+        upload(window.f.data(), window.f.size(), buildMinMaxGrid(window), window.name, tf);
+    } else {
+        const Volume f = normalize(raw, window_);
+        upload(f.f.data(), f.f.size(), buildMinMaxGrid(f), window.name, tf);
+    }
+}
+
+void Renderer::upload(const void* data, std::size_t voxels, MinMaxGrid grid,
+                      const std::string& name, const TransferFunction& tf) {
+    const std::size_t bytes = voxels * dataFormat_.bytesPerVoxel();
+    volumeBuffer_ = allocate(bytes, "the data volume ('" + name + "')");
+    withClErrors("uploading the volume",
+                 [&] { ctx_->queue().enqueueWriteBuffer(volumeBuffer_, CL_TRUE, 0, bytes, data); });
     ctx_->countUpload(bytes);
     // The lane kernels (CPU devices) index the data with 32-bit lanes.
-    lanesFit_ = !ctx_->usesImages() && std::uint64_t(volume.voxelCount()) < kLaneIndexLimit;
+    lanesFit_ = !ctx_->usesImages() && std::uint64_t(voxels) < kLaneIndexLimit;
     dummyBuffer_ = allocate(sizeof(cl_float4), "a placeholder buffer");
     if (ctx_->usesImages()) {
         volumeImage_ = imageFromBuffer(
@@ -48,7 +72,7 @@ Renderer::Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const T
         });
     }
     transferBuffer_ = allocate(sizeof(cl_float4) * kTransferTableSize, "the transfer function");
-    minMax_ = buildMinMaxGrid(volume);
+    minMax_ = std::move(grid);
     occupancyBuffer_ = allocate(minMax_.minMax.size(), "the occupancy grid");
     setTransferFunction(tf);
 }
@@ -130,7 +154,7 @@ void Renderer::computeShape() {
         return;
     shapeBuffer_ =
         allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
-    ShapeFilterKernel filter(*ctx_);
+    ShapeFilterKernel filter(*ctx_, lightLanes_ && lanesFit_, dataFormat_.options());
     const ProgressStage stage("shape pre-pass");
     filter(volumeBuffer_, *shapeBuffer_, dims_);
     if (stage.reporting()) // the stage's time is the kernel's
@@ -139,10 +163,11 @@ void Renderer::computeShape() {
 
 void Renderer::ensureShape(Storage storage) {
     const std::size_t count = std::size_t(dims_.x) * dims_.y * dims_.z;
-    computeShape();
-    // A storage change repacks the float g; the filter never runs again (docs/model.md).
+    // A storage change repacks the float g; the filter never runs again (docs/model.md) unless
+    // its float copy was released (setKeepFloatCopies).
     if (shapeStored_ == storage)
         return;
+    computeShape();
     // Build the new copy first, so that a failure (say an image format the device cannot
     // sample) leaves the previous one intact and consistent with shapeStored_.
     const bool images = ctx_->usesImages();
@@ -165,9 +190,13 @@ void Renderer::ensureShape(Storage storage) {
             packed = cl::Buffer();
         }
     }
+    if (storage == Storage::Byte)
+        shapeWindow(); // the decode needs it after the float copy is gone
     shapePacked_ = packed;
     shapeImage_ = image;
     shapeStored_ = storage;
+    if (!keepFloat_ && (images || storage != Storage::Float))
+        shapeBuffer_.reset();
 }
 
 ByteWindow Renderer::shapeWindow() {
@@ -182,17 +211,21 @@ glm::ivec3 Renderer::lightDims(const RenderParams& params) const {
     return lightGridDims(dims_, params.light.scale);
 }
 
+Renderer::LightKey Renderer::lightKeyOf(const RenderParams& params, bool rdrs10) const {
+    return LightKey{unitDirection(params.keyLight.direction).value_or(glm::dvec3(0.0)),
+                    params.keyLight.intensity,
+                    params.light.scale,
+                    params.light.softness,
+                    params.light.chroma,
+                    rdrs10 ? params.light.rdrsBeta : 0.0,
+                    rdrs10,
+                    params.light.axisBlend,
+                    transferVersion_};
+}
+
 void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
-    const LightKey key{unitDirection(params.keyLight.direction).value_or(glm::dvec3(0.0)),
-                       params.keyLight.intensity,
-                       params.light.scale,
-                       params.light.softness,
-                       params.light.chroma,
-                       rdrs10 ? params.light.rdrsBeta : 0.0,
-                       rdrs10,
-                       params.light.axisBlend,
-                       transferVersion_};
-    if (lightKey_ && *lightKey_ == key)
+    const LightKey key = lightKeyOf(params, rdrs10);
+    if (lightKey_ && *lightKey_ == key && lightBuffer_())
         return;
     // The sweep runs along index axes: the world light direction in the box's frame.
     KeyLight boxLight = params.keyLight;
@@ -200,7 +233,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         boxLight.direction = glm::transpose(orientation_) * *unit;
     const std::vector<SweepPlan> plans =
         planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
-    if (plans.front().lightDims != lightDims_) {
+    if (plans.front().lightDims != lightDims_ || !lightBuffer_() || !ringBuffer_()) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
             allocate(std::size_t(m.x) * m.y * m.z * sizeof(cl_float4), "the light volume");
@@ -216,7 +249,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     const int lanes = lightLanes_ && lanesFit_ ? LightPropagationKernels::kCpuLanes : 1;
     auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
-        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes);
+        kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes,
+                                                            dataFormat_.options());
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
@@ -232,7 +266,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         } else if (sliced) {
             if (!transposedBuffer_) {
                 transposedBuffer_ =
-                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float),
+                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
                              "the data volume's y-fastest copy (light sweeps along x)");
                 kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_);
             }
@@ -248,6 +282,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     }
     lightKey_ = key;
     ++lightVersion_;
+    if (!keepFloat_) // the scratch goes; storeLight releases the float light once packed
+        ringBuffer_ = productBuffer_ = cl::Buffer(), transposedBuffer_.reset();
 }
 
 void Renderer::storeLight(Storage storage) {
@@ -255,6 +291,7 @@ void Renderer::storeLight(Storage storage) {
     const StoredKey key{storage, lightVersion_};
     if (lightStored_ && *lightStored_ == key)
         return;
+    KEYLIGHT_CHECK(lightBuffer_(), "packing a light volume whose float copy was released");
     const std::size_t count = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
     const bool images = ctx_->usesImages();
     const cl::ImageFormat format = storageImageFormat(storage, true);
@@ -278,6 +315,8 @@ void Renderer::storeLight(Storage storage) {
     lightPacked_ = packed;
     lightImage_ = image;
     lightStored_ = key;
+    if (!keepFloat_ && (images || storage != Storage::Float))
+        lightBuffer_ = cl::Buffer();
 }
 
 const cl::Memory& Renderer::sampledShape() const {
@@ -306,8 +345,14 @@ Image Renderer::render(const RenderParams& params) {
                              "; use float or 8bit light storage");
     }
     if (cues.lightVolume) {
-        ensureLight(params, cues.rdrs10);
-        storeLight(params.lightStorage);
+        // The stored copy may be current with its float copy released (setKeepFloatCopies).
+        const bool current = lightKey_ && *lightKey_ == lightKeyOf(params, cues.rdrs10) &&
+                             lightStored_ &&
+                             *lightStored_ == StoredKey{params.lightStorage, lightVersion_};
+        if (!current) {
+            ensureLight(params, cues.rdrs10);
+            storeLight(params.lightStorage);
+        }
     }
     if (cues.object)
         ensureShape(params.shapeStorage);
@@ -333,12 +378,13 @@ Image Renderer::render(const RenderParams& params) {
     const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
     const int lanes =
         rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit ? RaycastKernel::kCpuLanes : 1;
-    auto& raycast =
-        raycastKernels_[raycastOptions(params.mode, params.camera.orthographic, ctx_->usesImages(),
-                                       skipEmpty_, storage, lanes, params.integration)];
+    auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
+                                                   ctx_->usesImages(), skipEmpty_, storage, lanes,
+                                                   params.integration, dataFormat_.options())];
     if (!raycast)
         raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
-                                                  skipEmpty_, storage, lanes, params.integration);
+                                                  skipEmpty_, storage, lanes, params.integration,
+                                                  dataFormat_.options());
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);
@@ -454,16 +500,18 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
 Renderer::VolumeBytes Renderer::volumeBytes() const {
     VolumeBytes b;
     const bool images = ctx_->usesImages();
-    if (shapeBuffer_ && shapeStored_) {
+    if (shapeStored_) {
         const std::size_t n = std::size_t(dims_.x) * dims_.y * dims_.z;
         b.shapeSampled = n * shapeStorageBytes(*shapeStored_);
-        b.shapeFloat = images || *shapeStored_ != Storage::Float ? n * sizeof(float) : 0;
+        b.shapeFloat =
+            shapeBuffer_ && (images || *shapeStored_ != Storage::Float) ? n * sizeof(float) : 0;
     }
     if (lightStored_) {
         const std::size_t n = std::size_t(lightDims_.x) * lightDims_.y * lightDims_.z;
         b.lightSampled = n * lightStorageBytes(lightStored_->storage);
-        b.lightFloat =
-            images || lightStored_->storage != Storage::Float ? n * sizeof(cl_float4) : 0;
+        b.lightFloat = lightBuffer_() && (images || lightStored_->storage != Storage::Float)
+                           ? n * sizeof(cl_float4)
+                           : 0;
     }
     return b;
 }

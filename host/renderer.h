@@ -6,6 +6,7 @@
 #include "common/transfer_function.h"
 #include "common/volume.h"
 #include "host/device.h"
+#include "host/device_data.h"
 #include "host/empty_space.h"
 #include "host/light_volume.h"
 #include "host/raycast.h"
@@ -25,6 +26,14 @@ class Renderer {
 public:
     /// Uploads the volume (once) and the transfer function's table.
     Renderer(std::shared_ptr<ClContext> ctx, const Volume& volume, const TransferFunction& tf);
+    /// The same for data as read from disk: uint8, uint16 and int16 go to buffer devices in their
+    /// own type and are normalized by the kernels through `window`'s M2 window (host/device_data.h;
+    /// window.f may be empty, only its window is used); other types and image devices get
+    /// normalize(raw) as float (window.f where it is filled).
+    Renderer(std::shared_ptr<ClContext> ctx, const Volume& window, const RawVolume& raw,
+             const TransferFunction& tf);
+    /// How the data is stored on the device (Float32: float f).
+    const DeviceDataFormat& dataFormat() const { return dataFormat_; }
 
     /// New transfer function: the light volume is rebuilt on the next frame that needs it.
     void setTransferFunction(const TransferFunction& tf);
@@ -44,6 +53,11 @@ public:
     /// The lane-packed ray cast on buffer devices (on by default; kernels/raycast.cl with
     /// KL_LANES 8). Off: one ray per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
+    /// Keep the float working copies of the light and g volumes beside their packed copies, and
+    /// the light sweep's scratch, so that a storage change only repacks (the default); off: they
+    /// are released once packed (host/memory_plan.h plans both), and a later storage change
+    /// sweeps or filters again.
+    void setKeepFloatCopies(bool keep) { keepFloat_ = keep; }
     /// The current brick classification (for tests and the benchmark).
     const Occupancy& occupancy() const { return occupancy_; }
 
@@ -89,6 +103,9 @@ private:
             return storage == o.storage && version == o.version;
         }
     };
+    void upload(const void* data, std::size_t voxels, MinMaxGrid grid, const std::string& name,
+                const TransferFunction& tf);
+    LightKey lightKeyOf(const RenderParams& params, bool rdrs10) const;
     void computeShape();
     void ensureShape(Storage storage);
     void ensureLight(const RenderParams& params, bool rdrs10);
@@ -107,6 +124,7 @@ private:
     glm::dmat3 orientation_; ///< index-to-world rotation (Volume::orientation)
     glm::dvec2 window_;
     TransferFunction tf_;
+    DeviceDataFormat dataFormat_;
     std::vector<glm::vec4> table_;
     std::uint64_t transferVersion_ = 0;
 
@@ -142,6 +160,7 @@ private:
     std::uint64_t segmentVersion_ = 0; ///< transferVersion_ the table was built from
     void ensureSegments();
     bool skipEmpty_ = true;
+    bool keepFloat_ = true;
     bool lightLanes_ = true, rayLanes_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
 };

@@ -27,9 +27,12 @@ constexpr double kMaxAbs = 5e-4;
 // that cross a steep edge of the transfer function: up to four such segments on top of kMaxAbs.
 constexpr double kPreintegratedMaxAbs = kMaxAbs + 4 * 4.4e-4;
 
+// raw: the OpenCL renderer gets the data as stored (its type on the device where it reads it so,
+// host/device_data.h) with v's window, as keylight render does; the reference gets v.
 void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p,
-                  const std::vector<Mode>& modes = allModes()) {
-    Renderer renderer(test::testContext(), v, tf);
+                  const RawVolume* raw = nullptr, const std::vector<Mode>& modes = allModes()) {
+    Renderer renderer =
+        raw ? Renderer(test::testContext(), v, *raw, tf) : Renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
     const bool pre = p.integration == Integration::Preintegrated;
@@ -73,7 +76,8 @@ TEST_CASE("built-in scene: every mode agrees with the reference", "[scene-agreem
     RenderParams pre = p;
     pre.integration = Integration::Preintegrated;
     pre.stepScale = 1.0;
-    compareModes(scene, builtinTransferFunction("scene"), pre, {Mode::GI_L_O, Mode::Local});
+    compareModes(scene, builtinTransferFunction("scene"), pre, nullptr,
+                 {Mode::GI_L_O, Mode::Local});
     p.camera.orthographic = true;
     p.camera.azimuthDeg = 200;
     p.camera.elevationDeg = 35;
@@ -98,9 +102,11 @@ TEST_CASE("shared dataset: every mode agrees with the reference", "[dataset-agre
     p.keyLight.direction = {-0.5, -0.4, -0.77};
     if (dataset.find("bonsai") != std::string::npos)
         p.camera.up = UpAxis::PosY;
-    compareModes(v, builtinTransferFunction(presetFor(dataset)), p);
+    const RawVolume raw = test::loadRawDataset(dataset, stride);
+    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw);
     // Pre-integrated (M24) at step 1: the full mode, and LOCAL (no light volume).
     p.integration = Integration::Preintegrated;
     p.stepScale = 1.0;
-    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, {Mode::GI_L_O, Mode::Local});
+    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw,
+                 {Mode::GI_L_O, Mode::Local});
 }

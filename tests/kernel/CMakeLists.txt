@@ -15,6 +15,9 @@ set(variants
   "-DKL_LANES=16 -DKL_RDRS10 -DKL_SKIP_EMPTY"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PREINTEGRATED -DKL_SKIP_EMPTY"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PREINTEGRATED -DKL_SKIP_EMPTY -DKL_USE_IMAGES"
+  "-DKL_DATA_UINT8 -DKL_DATA_SCALE=0x1.010102p-8f -DKL_DATA_OFFSET=0.0f -DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O"
+  "-DKL_LANES=1 -DKL_DATA_UINT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=(-0.5f) -DKL_CUE_L -DKL_SKIP_EMPTY"
+  "-DKL_LANES=16 -DKL_DATA_INT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=0.5f -DKL_RDRS10"
   "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PART") # the last: a distributed rank's part
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
@@ -46,7 +49,9 @@ add_executable(kernel_tests
   preintegration_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
-  storage_test.cpp)
+  storage_test.cpp
+  memory_plan_test.cpp
+  device_data_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
@@ -56,7 +61,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g)
+  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g memory data)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()
