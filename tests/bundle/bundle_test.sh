@@ -25,7 +25,7 @@ outside=$(env -i LD_LIBRARY_PATH="$b/lib:$b/lib/fallback" ldd "$b/bin/keylight" 
     case $path in "$b"/*) ;; *) echo "$name => $path" ;; esac
   done)
 [ -z "$outside" ] || fail "libraries resolve outside the bundle: $outside"
-ldd "$b/lib/libopencv_imgcodecs.so.406" | grep -q gdal && fail "the bundle's imgcodecs still needs GDAL"
+grep -q gdal <<< "$(ldd "$b/lib/libopencv_imgcodecs.so.406")" && fail "the bundle's imgcodecs still needs GDAL"
 
 run() { env -i OCL_ICD_VENDORS="$icd" "$b/keylight" "$@"; }
 run devices > "$s/devices.txt" 2>&1 || { cat "$s/devices.txt"; fail "bundle: keylight devices failed"; }
