@@ -486,11 +486,7 @@ private:
     // not fit is refused with the numbers before anything runs (a device that fails an
     // allocation later reports CL_MEM_OBJECT_ALLOCATION_FAILURE, which ends the run too).
     void checkDeviceMemory(const Cues& cues, std::size_t voxels) const {
-        const glm::ivec3 m = local_;
-        const std::size_t maxSlice =
-            std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
-                      std::size_t(m.y + 2) * (m.z + 2)});
-        const std::size_t slot = (maxSlice + LightPropagationKernels::kSlicePadding) * 16;
+        const std::size_t slot = LightPropagationKernels::slotBytes(local_);
         std::vector<std::pair<const char*, std::size_t>> parts = {
             {"data", voxels * 4}, {"image", std::size_t(params_.width) * params_.height * 16}};
         if (cues.object)
@@ -535,13 +531,9 @@ private:
                                                         params_.light, kTransferTableSize);
         const std::size_t cells = std::size_t(m.x) * m.y * m.z;
         light_ = allocate(cells * sizeof(cl_float4), "its light volume");
-        const std::size_t maxSlice =
-            std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
-                      std::size_t(m.y + 2) * (m.z + 2)});
-        const std::size_t slot = maxSlice + LightPropagationKernels::kSlicePadding;
-        ring_ = allocate(LightPropagationKernels::kRingSlots * slot * sizeof(cl_float4),
-                         "its light slice ring");
-        product_ = allocate(slot * sizeof(cl_float4), "its light product slice");
+        const std::size_t slot = LightPropagationKernels::slotBytes(m);
+        ring_ = allocate(LightPropagationKernels::kRingSlots * slot, "its light slice ring");
+        product_ = allocate(slot, "its light product slice");
         const int lanes =
             job_.lanes && !ctx_->info().isGpu ? LightPropagationKernels::kCpuLanes : 1;
         LightPropagationKernels kernels(*ctx_, rdrs10, false, lanes);

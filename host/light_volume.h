@@ -4,6 +4,8 @@
 #include "host/device.h"
 #include "kernels/shared_types.clh"
 
+#include <algorithm>
+#include <cstddef>
 #include <functional>
 #include <glm/glm.hpp>
 #include <vector>
@@ -75,6 +77,14 @@ public:
     /// Slots of the slice ring: a sweep along x keeps this many slices before light_flush writes
     /// them into the volume as runs of consecutive x (kernels/light_sweep.cl).
     static constexpr int kRingSlots = 16;
+    /// Bytes of one ring slot or of the product slice for a light grid m: the largest of the
+    /// three extended slice planes plus the padding, in float4. The ring holds kRingSlots slots.
+    static std::size_t slotBytes(glm::ivec3 m) {
+        const std::size_t maxSlice = std::max({std::size_t(m.x + 2) * std::size_t(m.y + 2),
+                                               std::size_t(m.x + 2) * std::size_t(m.z + 2),
+                                               std::size_t(m.y + 2) * std::size_t(m.z + 2)});
+        return (maxSlice + kSlicePadding) * 4 * sizeof(float);
+    }
     /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v +
     /// kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) + kSlicePadding float4.
     /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add

@@ -150,12 +150,10 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
         const bool floatSampled = choice.light == Storage::Float && !d.images;
         lightFloat =
             add("light volume (float, the sweep's)", cells * 16, floatSampled || choice.keepFloat);
-        const std::uint64_t maxSlice =
-            std::max({std::uint64_t(m.x + 2) * (m.y + 2), std::uint64_t(m.x + 2) * (m.z + 2),
-                      std::uint64_t(m.y + 2) * (m.z + 2)});
-        const std::uint64_t slot = maxSlice + LightPropagationKernels::kSlicePadding;
         sweep += add("light slice ring and product slice (scratch)",
-                     (LightPropagationKernels::kRingSlots + 1) * slot * 16, choice.keepFloat);
+                     (LightPropagationKernels::kRingSlots + 1) *
+                         std::uint64_t(LightPropagationKernels::slotBytes(m)),
+                     choice.keepFloat);
         if (!d.images && m == d.dims) // scale 1 on buffers: sweeps along x read a y-fastest copy
             sweep +=
                 add("data volume, y-fastest copy (light sweeps along x)", n * db, choice.keepFloat);

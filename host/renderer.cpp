@@ -237,13 +237,9 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
             allocate(std::size_t(m.x) * m.y * m.z * sizeof(cl_float4), "the light volume");
-        const std::size_t maxSlice =
-            std::max({std::size_t(m.x + 2) * (m.y + 2), std::size_t(m.x + 2) * (m.z + 2),
-                      std::size_t(m.y + 2) * (m.z + 2)});
-        const std::size_t slot = maxSlice + LightPropagationKernels::kSlicePadding;
-        ringBuffer_ = allocate(LightPropagationKernels::kRingSlots * slot * sizeof(cl_float4),
-                               "the light slice ring");
-        productBuffer_ = allocate(slot * sizeof(cl_float4), "the light product slice");
+        const std::size_t slot = LightPropagationKernels::slotBytes(m);
+        ringBuffer_ = allocate(LightPropagationKernels::kRingSlots * slot, "the light slice ring");
+        productBuffer_ = allocate(slot, "the light product slice");
         lightDims_ = m;
     }
     const int lanes = lightLanes_ && lanesFit_ ? LightPropagationKernels::kCpuLanes : 1;
