@@ -305,6 +305,7 @@ void runRender(const RenderOptions& given) {
         job.output = o.output;
         job.floatOutput = o.floatOutput;
         job.device = o.deviceFlags.device;
+        job.memoryLimit = o.memoryLimit;
         job.splitAxis = o.split == "x" ? 0 : o.split == "y" ? 1 : o.split == "z" ? 2 : -1;
         job.lanes = !o.noLanes;
         job.quiet = o.quiet;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -22,6 +23,7 @@
 #include <sstream>
 #include <tuple>
 #include <type_traits>
+#include <unistd.h>
 #include <zlib.h>
 
 namespace keylight {
@@ -147,6 +149,76 @@ std::vector<std::uint8_t> readBytes(const fs::path& file, std::uint64_t offset, 
     return bytes;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Parts (readVolumePart): slices [a, b) along one axis of the file's voxel stream are runs of
+// bytes at a fixed period: run k is bytes [k * period + start, k * period + start + length).
+
+struct Runs {
+    std::uint64_t period = 0, start = 0, length = 0, count = 0;
+};
+
+// Slices [a, b) along file axis `axis` of dims n (x fastest), voxels of vs bytes.
+Runs slabRuns(const long long n[3], std::uint64_t vs, int axis, long long a, long long b) {
+    const std::uint64_t row = std::uint64_t(n[0]) * vs, slice = row * std::uint64_t(n[1]);
+    const std::uint64_t ua = std::uint64_t(a), ub = std::uint64_t(b);
+    if (axis == 2)
+        return {slice * std::uint64_t(n[2]), ua * slice, (ub - ua) * slice, 1};
+    if (axis == 1)
+        return {slice, ua * row, (ub - ua) * row, std::uint64_t(n[2])};
+    return {row, ua * vs, (ub - ua) * vs, std::uint64_t(n[1]) * std::uint64_t(n[2])};
+}
+
+// Calls f(position, length) for each piece of the runs within stream bytes [from, to), in order.
+template <class F> void forRuns(const Runs& r, std::uint64_t from, std::uint64_t to, F&& f) {
+    if (r.count == 0 || r.length == 0 || from >= to)
+        return;
+    for (std::uint64_t k = from > r.start ? (from - r.start) / r.period : 0; k < r.count; ++k) {
+        const std::uint64_t s = k * r.period + r.start;
+        if (s >= to)
+            break;
+        const std::uint64_t lo = std::max(s, from), hi = std::min(s + r.length, to);
+        if (lo < hi)
+            f(lo, hi - lo);
+    }
+}
+
+// Appends the bytes of the runs that lie in stream bytes [base, base + count) of `data` (which
+// holds those stream bytes, in order) to out.
+void appendRuns(const std::uint8_t* data, std::uint64_t base, std::uint64_t count, const Runs& r,
+                std::vector<std::uint8_t>& out) {
+    forRuns(r, base, base + count, [&](std::uint64_t pos, std::uint64_t n) {
+        const std::uint8_t* p = data + (pos - base);
+        out.insert(out.end(), p, p + n);
+    });
+}
+
+// Reads the runs within stream bytes [base, base + count), which the file holds from `offset`
+// on, with pread (a part along x is one short run per row: too many for a stream's seeks).
+void preadRuns(const fs::path& file, std::uint64_t offset, std::uint64_t base, std::uint64_t count,
+               const Runs& r, std::vector<std::uint8_t>& out, const fs::path& header) {
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    if (fd < 0)
+        fail(header, "cannot open " + file.string() + ": " + std::strerror(errno));
+    bool ok = true;
+    forRuns(r, base, base + count, [&](std::uint64_t pos, std::uint64_t n) {
+        const std::size_t at = out.size();
+        if (ok)
+            out.resize(at + std::size_t(n));
+        std::uint64_t done = 0;
+        while (ok && done < n) {
+            const ssize_t got = ::pread(fd, out.data() + at + done, std::size_t(n - done),
+                                        off_t(offset + (pos - base) + done));
+            ok = got > 0;
+            done += ok ? std::uint64_t(got) : 0;
+        }
+    });
+    ::close(fd);
+    if (!ok)
+        fail(header, "read error in " + file.string() + " (reading a part of its " +
+                         std::to_string(count) + " bytes at offset " + std::to_string(offset) +
+                         ")");
+}
+
 // NRRD's "line skip": the data starts after that many newlines.
 std::uint64_t skipLines(const fs::path& file, std::uint64_t offset, long long lines,
                         const fs::path& header) {
@@ -267,14 +339,20 @@ const char* codecName(Codec c) {
 // Keeps the decoded bytes [skip, skip + expected), or with skip -1 (NRRD: the data is the last
 // `expected` bytes) a ring of the last `expected` bytes. The buffer grows as data arrives, so a
 // few corrupt bytes that claim gigabytes fail as truncated instead of first allocating the claim.
+// With `runs` (a part, readVolumePart) only the data bytes whose stream position (base + their
+// place in the data) lies in the runs are kept; with skip -1 and runs, it only counts.
 class ByteWindow {
 public:
-    ByteWindow(long long skip, std::uint64_t expected, const fs::path& header, std::string where)
-        : skip_(skip), expected_(expected), header_(header), where_(std::move(where)) {}
+    ByteWindow(long long skip, std::uint64_t expected, const fs::path& header, std::string where,
+               const Runs* runs = nullptr, std::uint64_t base = 0)
+        : skip_(skip), expected_(expected), header_(header), where_(std::move(where)), runs_(runs),
+          base_(base) {}
 
     void put(const std::uint8_t* p, std::size_t n) {
         try {
-            if (skip_ < 0)
+            if (skip_ < 0 && runs_)
+                ; // counting only (the first of two passes)
+            else if (skip_ < 0)
                 putTail(p, n);
             else
                 putRange(p, n);
@@ -292,7 +370,7 @@ public:
             fail(header_, "data is truncated: expected " + std::to_string(total) +
                               " bytes (sizes x voxel size" + (skip_ > 0 ? " + byte skip" : "") +
                               "), " + where_ + " holds " + std::to_string(produced_));
-        if (skip_ < 0)
+        if (skip_ < 0 && !runs_)
             std::rotate(out_.begin(), out_.begin() + std::ptrdiff_t(ring_), out_.end());
         return std::move(out_);
     }
@@ -302,8 +380,10 @@ private:
         const std::uint64_t begin = std::uint64_t(skip_), end = begin + expected_;
         const std::uint64_t from = std::max(produced_, begin);
         const std::uint64_t to = std::min<std::uint64_t>(produced_ + n, end);
-        if (from < to)
+        if (from < to && !runs_)
             out_.insert(out_.end(), p + (from - produced_), p + (to - produced_));
+        if (from < to && runs_) // decoded byte d is stream byte base + d - skip
+            appendRuns(p + (from - produced_), base_ + from - begin, to - from, *runs_, out_);
         if (produced_ + n > end)
             fail(header_, "data is oversized: " + where_ + " holds more than the expected " +
                               std::to_string(end) + " bytes (sizes x voxel size" +
@@ -329,6 +409,8 @@ private:
     std::uint64_t expected_;
     const fs::path& header_;
     std::string where_;
+    const Runs* runs_;
+    std::uint64_t base_;
     std::vector<std::uint8_t> out_;
     std::uint64_t produced_ = 0;
     std::uint64_t ring_ = 0; // with skip -1: where the oldest kept byte is
@@ -343,15 +425,33 @@ struct Bz2Guard {
     ~Bz2Guard() { BZ2_bzDecompressEnd(bs); }
 };
 
-// Decodes one compressed stream from `in` into `window`; returns the compressed bytes it used
-// (the stream may end before `in` does). A corrupt or early-ending stream is an InputError.
-std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, ByteWindow& window,
-                           const fs::path& header, const fs::path& data) {
+// Decodes one compressed stream, file `data` from `offset` to its end, into `window`; returns the
+// compressed bytes it used (the stream may end before the file does). A corrupt or early-ending
+// stream is an InputError. The file is read in pieces of 4 MiB: neither the compressed nor (with
+// a part's window) the decoded volume is ever held whole.
+std::uint64_t decodeStream(const fs::path& data, std::uint64_t offset, Codec codec,
+                           ByteWindow& window, const fs::path& header) {
     const std::string kind = codecName(codec);
     const ProgressStage stage("decompressing " + data.filename().string());
-    std::vector<std::uint8_t> scratch(1 << 18);
-    constexpr std::uint64_t kChunk = 1u << 30; // avail_in is 32-bit
-    std::uint64_t fed = 0;
+    const std::uint64_t dsize = fileSize(data, header);
+    const std::uint64_t total = dsize > offset ? dsize - offset : 0;
+    std::ifstream file(data, std::ios::binary);
+    if (!file)
+        fail(header, "cannot open " + data.string());
+    file.seekg(std::streamoff(offset));
+    std::vector<std::uint8_t> scratch(1 << 18),
+        in(std::size_t(std::min<std::uint64_t>(total, 1u << 22)));
+    std::uint64_t fed = 0; // compressed bytes read from the file
+    // The next piece of the file into `in`; returns its size.
+    const auto next = [&]() -> std::size_t {
+        const std::size_t n = std::size_t(std::min<std::uint64_t>(in.size(), total - fed));
+        file.read(reinterpret_cast<char*>(in.data()), std::streamsize(n));
+        if (std::uint64_t(file.gcount()) != n)
+            fail(header, "read error in " + data.string() + " (wanted " + std::to_string(n) +
+                             " bytes at offset " + std::to_string(offset + fed) + ")");
+        fed += n;
+        return n;
+    };
     const auto corrupt = [&](const std::string& why) {
         fail(header, "corrupt " + kind + " stream in " + data.string() + ": " + why);
     };
@@ -366,24 +466,23 @@ std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, Byt
             throw Error("libbz2 BZ2_bzDecompressInit failed");
         Bz2Guard guard{&bs};
         for (;;) {
-            if (bs.avail_in == 0 && fed < in.size()) {
-                bs.next_in = const_cast<char*>(reinterpret_cast<const char*>(in.data() + fed));
-                bs.avail_in = unsigned(std::min<std::uint64_t>(in.size() - fed, kChunk));
-                fed += bs.avail_in;
+            if (bs.avail_in == 0 && fed < total) {
+                bs.avail_in = unsigned(next());
+                bs.next_in = reinterpret_cast<char*>(in.data());
             }
             bs.next_out = reinterpret_cast<char*>(scratch.data());
             bs.avail_out = unsigned(scratch.size());
             const int rc = BZ2_bzDecompress(&bs);
             const std::size_t got = scratch.size() - bs.avail_out;
             window.put(scratch.data(), got);
-            stage.update(double(fed - bs.avail_in) / double(std::max<std::size_t>(in.size(), 1)));
+            stage.update(double(fed - bs.avail_in) / double(std::max<std::uint64_t>(total, 1)));
             if (rc == BZ_STREAM_END)
                 return (std::uint64_t(bs.total_in_hi32) << 32) | bs.total_in_lo32;
             if (rc == BZ_DATA_ERROR_MAGIC)
                 corrupt("not bzip2 data (bad magic)");
             if (rc != BZ_OK)
                 corrupt("libbz2 error " + std::to_string(rc));
-            if (got == 0 && bs.avail_in == 0 && fed >= in.size())
+            if (got == 0 && bs.avail_in == 0 && fed >= total)
                 early();
         }
     }
@@ -393,21 +492,20 @@ std::uint64_t decodeStream(const std::vector<std::uint8_t>& in, Codec codec, Byt
         throw Error("zlib inflateInit2 failed");
     InflateGuard guard{&zs};
     for (;;) {
-        if (zs.avail_in == 0 && fed < in.size()) {
-            zs.next_in = const_cast<Bytef*>(in.data() + fed);
-            zs.avail_in = uInt(std::min<std::uint64_t>(in.size() - fed, kChunk));
-            fed += zs.avail_in;
+        if (zs.avail_in == 0 && fed < total) {
+            zs.avail_in = uInt(next());
+            zs.next_in = in.data();
         }
         zs.next_out = scratch.data();
         zs.avail_out = uInt(scratch.size());
         const int rc = inflate(&zs, Z_NO_FLUSH);
         window.put(scratch.data(), scratch.size() - zs.avail_out);
-        stage.update(double(fed - zs.avail_in) / double(std::max<std::size_t>(in.size(), 1)));
+        stage.update(double(fed - zs.avail_in) / double(std::max<std::uint64_t>(total, 1)));
         if (rc == Z_STREAM_END)
             return std::uint64_t(zs.total_in);
         if (rc == Z_NEED_DICT || rc == Z_DATA_ERROR || rc == Z_MEM_ERROR || rc == Z_STREAM_ERROR)
             corrupt(zs.msg ? zs.msg : "zlib error " + std::to_string(rc));
-        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && fed >= in.size())
+        if (rc == Z_BUF_ERROR && zs.avail_in == 0 && fed >= total)
             early();
     }
 }
@@ -452,6 +550,27 @@ std::vector<std::uint8_t> readExactRaw(const fs::path& data, std::uint64_t offse
         fail(header, sizeMismatch(expected, actual, data) +
                          (offset ? " after its first " + std::to_string(offset) + " bytes" : ""));
     return readBytes(data, offset, expected, header);
+}
+
+// The same check, then appends the data to out: all of it, or with `runs` only the runs' bytes
+// (the data is stream bytes [base, base + expected)), read with pread.
+void readRawPiece(const fs::path& data, std::uint64_t offset, std::uint64_t expected,
+                  const fs::path& header, const Runs* runs, std::uint64_t base,
+                  std::vector<std::uint8_t>& out) {
+    if (!runs) {
+        auto piece = readExactRaw(data, offset, expected, header);
+        if (out.empty())
+            out = std::move(piece);
+        else
+            out.insert(out.end(), piece.begin(), piece.end());
+        return;
+    }
+    const std::uint64_t size = fileSize(data, header);
+    const std::uint64_t actual = size > offset ? size - offset : 0;
+    if (actual != expected)
+        fail(header, sizeMismatch(expected, actual, data) +
+                         (offset ? " after its first " + std::to_string(offset) + " bytes" : ""));
+    preadRuns(data, offset, base, expected, *runs, out, header);
 }
 
 RawVolume finish(const fs::path& header, const long long dims[3], glm::dvec3 spacing,
@@ -695,9 +814,30 @@ std::uint64_t bytesPerFile(const fs::path& header, const long long dims[3], Voxe
 // directions, nearest to) +world axis k; then a flipped or permuted storage of the same object
 // gives the same RawVolume. The rotation left over is RawVolume::orientation.
 
-// dirs[i]: world vector of one step along file axis i (its length is the spacing).
-void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, const fs::path& header,
-                  const std::string& field) {
+// Where the file's axes go: new index axis to[i] is file axis i, reversed where flip[i].
+struct Placement {
+    int to[3] = {0, 1, 2};
+    bool flip[3] = {false, false, false};
+    glm::dmat3 orientation{1.0};
+    glm::dvec3 spacing{1.0};
+    glm::dvec3 origin{0.0};
+    bool identity() const {
+        return to[0] == 0 && to[1] == 1 && to[2] == 2 && !flip[0] && !flip[1] && !flip[2];
+    }
+};
+
+// The placement of a file whose header gives no axis directions.
+Placement unplaced(glm::dvec3 spacing, glm::dvec3 origin) {
+    Placement p;
+    p.spacing = spacing;
+    p.origin = origin;
+    return p;
+}
+
+// dirs[i]: world vector of one step along file axis i (its length is the spacing); oldDims: the
+// file's sizes.
+Placement placement(const glm::dvec3 dirs[3], glm::ivec3 oldDims, glm::dvec3 origin,
+                    const fs::path& header, const std::string& field) {
     glm::dvec3 unit[3];
     for (int i = 0; i < 3; ++i) {
         const double n = glm::length(dirs[i]);
@@ -726,14 +866,13 @@ void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, con
     }
     const int* to = perms[best];
 
-    const glm::ivec3 oldDims = v.dims;
-    bool flip[3];
-    glm::ivec3 newDims;
+    Placement out;
+    bool* flip = out.flip;
     glm::dvec3 newSpacing;
     glm::dmat3 rotation(0.0); // column k: the unit world direction of new index axis k
     for (int i = 0; i < 3; ++i) {
+        out.to[i] = to[i];
         flip[i] = dirs[i][to[i]] < 0.0;
-        newDims[to[i]] = oldDims[i];
         newSpacing[to[i]] = glm::length(dirs[i]);
         rotation[to[i]] = flip[i] ? -unit[i] : unit[i];
         if (flip[i])
@@ -770,13 +909,27 @@ void placeInWorld(RawVolume& v, const glm::dvec3 dirs[3], glm::dvec3 origin, con
     for (int c = 0; c < 3; ++c)
         for (int r = 0; r < 3; ++r)
             fromIdentity = std::max(fromIdentity, std::fabs(q[c][r] - (r == c ? 1.0 : 0.0)));
-    v.orientation = fromIdentity < 1e-12 ? glm::dmat3(1.0) : q; // axis-aligned stays exact
-    v.spacing = newSpacing;
-    v.origin = origin;
-    const bool identity =
-        to[0] == 0 && to[1] == 1 && to[2] == 2 && !flip[0] && !flip[1] && !flip[2];
-    if (identity)
+    out.orientation = fromIdentity < 1e-12 ? glm::dmat3(1.0) : q; // axis-aligned stays exact
+    out.spacing = newSpacing;
+    out.origin = origin;
+    return out;
+}
+
+// Applies a placement to v, whose dims are those of a box of the file (the whole file, or a
+// part: one axis cut to a range of it) in the file's axes: its voxels reordered, the placement's
+// orientation, spacing and origin (the whole file's) set.
+void place(RawVolume& v, const Placement& p) {
+    v.orientation = p.orientation;
+    v.spacing = p.spacing;
+    v.origin = p.origin;
+    if (p.identity())
         return;
+    const int* to = p.to;
+    const bool* flip = p.flip;
+    const glm::ivec3 oldDims = v.dims;
+    glm::ivec3 newDims;
+    for (int i = 0; i < 3; ++i)
+        newDims[to[i]] = oldDims[i];
     const std::size_t w = voxelSize(v.type);
     std::vector<std::uint8_t> out(v.bytes.size());
     // New linear index = sum over file axes of (index or flipped index) * new stride of its axis.
@@ -986,11 +1139,13 @@ struct HeaderField {
 };
 
 // Reads one data file's share (`expected` decoded bytes) of a NRRD volume, as stored on disk
-// (ascii is parsed into native order).
-std::vector<std::uint8_t> readNrrdPiece(const fs::path& header, const fs::path& data,
-                                        std::uint64_t offset, long long lineSkip,
-                                        long long byteSkip, NrrdEncoding enc, VoxelType type,
-                                        std::uint64_t expected) {
+// (ascii is parsed into native order), and appends it to out; with `runs`, only the bytes of the
+// runs (the share is stream bytes [base, base + expected)): raw data is read with pread, gzip and
+// bzip2 decoded as a stream of which only those bytes are kept, ascii and hex parsed whole.
+void readNrrdPiece(const fs::path& header, const fs::path& data, std::uint64_t offset,
+                   long long lineSkip, long long byteSkip, NrrdEncoding enc, VoxelType type,
+                   std::uint64_t expected, const Runs* runs, std::uint64_t base,
+                   std::vector<std::uint8_t>& out) {
     const std::uint64_t dsize = fileSize(data, header); // a clear "does not exist" first
     offset = skipLines(data, offset, lineSkip, header);
     const bool text = enc == NrrdEncoding::Ascii || enc == NrrdEncoding::Hex;
@@ -1003,7 +1158,8 @@ std::vector<std::uint8_t> readNrrdPiece(const fs::path& header, const fs::path& 
         } else {
             offset += std::uint64_t(byteSkip);
         }
-        return readExactRaw(data, offset, expected, header);
+        readRawPiece(data, offset, expected, header, runs, base, out);
+        return;
     }
     if (text && byteSkip == -1)
         fail(header, "byte skip -1 (data at the end of the file) counts binary bytes; it has no "
@@ -1013,22 +1169,75 @@ std::vector<std::uint8_t> readNrrdPiece(const fs::path& header, const fs::path& 
     if (offset >= dsize)
         fail(header, "data is truncated: no data in " + data.string() +
                          (offset ? " after its first " + std::to_string(offset) + " bytes" : ""));
-    const auto stored = readBytes(data, offset, dsize - offset, header);
-    if (enc == NrrdEncoding::Ascii)
-        return parseAscii(stored, type, expected, header, data);
-    if (enc == NrrdEncoding::Hex)
-        return parseHex(stored, expected, header, data);
-    // Compressed: byte skip counts decoded bytes (-1: the data ends the decoded stream).
+    if (text) {
+        const auto stored = readBytes(data, offset, dsize - offset, header);
+        auto piece = enc == NrrdEncoding::Ascii ? parseAscii(stored, type, expected, header, data)
+                                                : parseHex(stored, expected, header, data);
+        if (runs)
+            appendRuns(piece.data(), base, expected, *runs, out);
+        else if (out.empty())
+            out = std::move(piece);
+        else
+            out.insert(out.end(), piece.begin(), piece.end());
+        return;
+    }
+    // Compressed: byte skip counts decoded bytes (-1: the data ends the decoded stream; for a
+    // part, a first pass counts the decoded bytes, so that the second keeps only the part).
     const Codec codec = enc == NrrdEncoding::Gzip ? Codec::Gzip : Codec::Bzip2;
-    ByteWindow window(byteSkip, expected, header,
-                      std::string("the ") + codecName(codec) + " stream in " + data.string());
-    decodeStream(stored, codec, window, header, data);
-    return window.take();
+    const std::string where =
+        std::string("the ") + codecName(codec) + " stream in " + data.string();
+    long long skip = byteSkip;
+    if (runs && skip == -1) {
+        ByteWindow count(-1, expected, header, where, runs, base);
+        decodeStream(data, offset, codec, count, header);
+        if (count.produced() < expected)
+            count.take(); // fails as truncated
+        skip = (long long)(count.produced() - expected);
+    }
+    ByteWindow window(skip, expected, header, where, runs, base);
+    decodeStream(data, offset, codec, window, header);
+    auto piece = window.take();
+    if (out.empty())
+        out = std::move(piece);
+    else
+        out.insert(out.end(), piece.begin(), piece.end());
 }
 
-} // namespace
+// What a reader returns: the whole volume; with headerOnly, everything but the voxels (bytes
+// empty, dims the whole volume's); with axis 0..2, slices [lo, hi) along that index axis of the
+// reordered volume (readVolumePart).
+struct Want {
+    bool headerOnly = false;
+    int axis = -1;
+    int lo = 0, hi = 0;
+};
 
-RawVolume readNrrd(const fs::path& path) {
+// For a part: the file axis and range that `want` is in the file's own axes, the file's runs,
+// and the box's sizes in the file's axes (`sizes` cut to the range).
+struct FilePart {
+    Runs runs;
+    long long box[3];
+};
+FilePart filePart(const fs::path& path, const Want& want, const long long sizes[3],
+                  const Placement& p, VoxelType type) {
+    int axis = 0;
+    while (p.to[axis] != want.axis)
+        ++axis;
+    const long long n = sizes[axis];
+    if (want.lo < 0 || want.hi > n || want.lo >= want.hi)
+        throw Error(path.string() + ": part " + std::to_string(want.lo) + ".." +
+                    std::to_string(want.hi - 1) + " along " + std::string(1, "xyz"[want.axis]) +
+                    " is outside the volume's 0.." + std::to_string(n - 1));
+    const long long a = p.flip[axis] ? n - want.hi : want.lo;
+    const long long b = p.flip[axis] ? n - want.lo : want.hi;
+    FilePart out;
+    out.runs = slabRuns(sizes, voxelSize(type), axis, a, b);
+    for (int i = 0; i < 3; ++i)
+        out.box[i] = i == axis ? b - a : sizes[i];
+    return out;
+}
+
+RawVolume readNrrdImpl(const fs::path& path, const Want& want) {
     const std::uint64_t size = fileSize(path, path);
     std::ifstream in(path, std::ios::binary);
     if (!in)
@@ -1252,40 +1461,64 @@ RawVolume readNrrd(const fs::path& path) {
             files.push_back(besideHeader(path, f->value));
         }
     }
+    // The placement first: a part of the reordered volume is a slab of the file.
+    Placement placed = unplaced(spacing, origin * signs);
+    if (directions) {
+        glm::dvec3 dirs[3];
+        for (int i = 0; i < 3; ++i)
+            dirs[i] = (*directions)[i] * signs;
+        const glm::ivec3 n{int(sizes[0]), int(sizes[1]), int(sizes[2])};
+        placed = placement(dirs, n, origin * signs, path, "space directions");
+    }
+    const std::string space =
+        directions && spaceName.empty() ? std::string("space directions") : spaceName;
+    std::optional<FilePart> part;
+    if (want.axis >= 0)
+        part = filePart(path, want, sizes.data(), placed, *type);
+    const Runs* runs = part ? &part->runs : nullptr;
+    const long long* box = part ? part->box : sizes.data();
+
     const bool big = bigEndian.value_or(false);
     std::vector<std::uint8_t> bytes;
-    if (files.empty()) {
+    if (want.headerOnly) {
+    } else if (files.empty()) {
         if (dataOffset >= size && expected > 0 && enc != NrrdEncoding::Ascii &&
             enc != NrrdEncoding::Hex)
             fail(path, "no data after the header and no 'data file' field");
-        bytes = readNrrdPiece(path, path, dataOffset, lineSkip, byteSkip, enc, *type, expected);
+        readNrrdPiece(path, path, dataOffset, lineSkip, byteSkip, enc, *type, expected, runs, 0,
+                      bytes);
     } else {
         const std::uint64_t each =
             files.size() == 1 && subdim == 3
                 ? expected
                 : bytesPerFile(path, sizes.data(), *type, subdim, files.size());
-        for (const auto& file : files) {
-            auto piece = readNrrdPiece(path, file, 0, lineSkip, byteSkip, enc, *type, each);
-            bytes.insert(bytes.end(), piece.begin(), piece.end());
-        }
+        for (std::size_t k = 0; k < files.size(); ++k)
+            readNrrdPiece(path, files[k], 0, lineSkip, byteSkip, enc, *type, each, runs,
+                          std::uint64_t(k) * each, bytes);
     }
     // Hand-written headers often leave out "endian"; the data then is almost always from a
     // little-endian machine, so that is the default (the spec requires the field for >8-bit data).
     // Text was parsed into the host's order already.
     const bool text = enc == NrrdEncoding::Ascii;
-    RawVolume v = finish(path, sizes.data(), spacing, *type, std::move(bytes),
-                         text ? hostIsBigEndian() : big);
-    if (directions) {
-        glm::dvec3 dirs[3];
+    RawVolume v =
+        finish(path, box, spacing, *type, std::move(bytes), text ? hostIsBigEndian() : big);
+    v.space = space;
+    if (want.headerOnly) { // the whole volume's dims, reordered
         for (int i = 0; i < 3; ++i)
-            dirs[i] = (*directions)[i] * signs;
-        placeInWorld(v, dirs, origin * signs, path, "space directions");
-        v.space = spaceName.empty() ? std::string("space directions") : spaceName;
-    } else {
-        v.origin = origin * signs;
-        v.space = spaceName;
+            v.dims[placed.to[i]] = int(sizes[i]);
+        v.orientation = placed.orientation;
+        v.spacing = placed.spacing;
+        v.origin = placed.origin;
+        return v;
     }
+    place(v, placed);
     return v;
+}
+
+} // namespace
+
+RawVolume readNrrd(const fs::path& path) {
+    return readNrrdImpl(path, {});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1364,9 +1597,7 @@ struct MetaField {
     int line = 0;
 };
 
-} // namespace
-
-RawVolume readMetaImage(const fs::path& path) {
+RawVolume readMetaImageImpl(const fs::path& path, const Want& want) {
     const std::uint64_t size = fileSize(path, path);
     std::ifstream in(path, std::ios::binary);
     if (!in)
@@ -1553,8 +1784,24 @@ RawVolume readMetaImage(const fs::path& path) {
         fail(path, "CompressedData = True with " + std::to_string(files.size()) +
                        " data files is not supported; expected one compressed file or LOCAL");
 
+    // The placement first: a part of the reordered volume is a slab of the file.
+    Placement placed = unplaced(spacing, origin);
+    if (axes[0]) {
+        glm::dvec3 dirs[3];
+        for (int i = 0; i < 3; ++i)
+            dirs[i] = *axes[i] * spacing[i];
+        const glm::ivec3 n{int(dims[0]), int(dims[1]), int(dims[2])};
+        placed = placement(dirs, n, origin, path, matrix ? matrix->key : "AnatomicalOrientation");
+    }
+    std::optional<FilePart> part;
+    if (want.axis >= 0)
+        part = filePart(path, want, dims.data(), placed, *type);
+    const Runs* runs = part ? &part->runs : nullptr;
+    const long long* box = part ? part->box : dims.data();
+
     std::vector<std::uint8_t> bytes;
-    if (files.size() <= 1) {
+    if (want.headerOnly) {
+    } else if (files.size() <= 1) {
         const fs::path data = files.empty() ? path : files[0];
         const std::uint64_t dsize = fileSize(data, path);
         std::uint64_t offset = localOffset;
@@ -1568,16 +1815,15 @@ RawVolume readMetaImage(const fs::path& path) {
             }
         }
         if (!compressed) {
-            bytes = readExactRaw(data, offset, expected, path);
+            readRawPiece(data, offset, expected, path, runs, 0, bytes);
         } else {
             // CompressedDataSize is often missing or wrong (writers that patch it in later): the
             // zlib stream itself says where it ends, so it is read to its end and the size is
             // only checked against it.
             if (offset >= dsize)
                 fail(path, "data is truncated: no compressed data in " + data.string());
-            const auto zbytes = readBytes(data, offset, dsize - offset, path);
-            ByteWindow window(0, expected, path, "the zlib stream in " + data.string());
-            const std::uint64_t used = decodeStream(zbytes, Codec::Zlib, window, path, data);
+            ByteWindow window(0, expected, path, "the zlib stream in " + data.string(), runs, 0);
+            const std::uint64_t used = decodeStream(data, offset, Codec::Zlib, window, path);
             bytes = window.take();
             if (compressedSize && std::uint64_t(*compressedSize) != used)
                 std::cerr << "keylight: warning: " << path.string()
@@ -1587,25 +1833,31 @@ RawVolume readMetaImage(const fs::path& path) {
         }
     } else {
         const std::uint64_t each = bytesPerFile(path, dims.data(), *type, subdim, files.size());
-        for (const auto& file : files) {
-            const std::uint64_t dsize = fileSize(file, path);
+        for (std::size_t k = 0; k < files.size(); ++k) {
+            const std::uint64_t dsize = fileSize(files[k], path);
             const std::uint64_t offset =
                 headerSize == -1 ? (dsize >= each ? dsize - each : 0) : std::uint64_t(headerSize);
-            auto piece = readExactRaw(file, offset, each, path);
-            bytes.insert(bytes.end(), piece.begin(), piece.end());
+            readRawPiece(files[k], offset, each, path, runs, std::uint64_t(k) * each, bytes);
         }
     }
-    RawVolume v = finish(path, dims.data(), spacing, *type, std::move(bytes), bigEndian);
-    if (axes[0]) {
-        glm::dvec3 dirs[3];
+    RawVolume v = finish(path, box, spacing, *type, std::move(bytes), bigEndian);
+    v.space = "LPS";       // MetaImage placement is always in LPS (ITK)
+    if (want.headerOnly) { // the whole volume's dims, reordered
         for (int i = 0; i < 3; ++i)
-            dirs[i] = *axes[i] * spacing[i];
-        placeInWorld(v, dirs, origin, path, matrix ? matrix->key : "AnatomicalOrientation");
-    } else {
-        v.origin = origin;
+            v.dims[placed.to[i]] = int(dims[i]);
+        v.orientation = placed.orientation;
+        v.spacing = placed.spacing;
+        v.origin = placed.origin;
+        return v;
     }
-    v.space = "LPS"; // MetaImage placement is always in LPS (ITK)
+    place(v, placed);
     return v;
+}
+
+} // namespace
+
+RawVolume readMetaImage(const fs::path& path) {
+    return readMetaImageImpl(path, {});
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1628,6 +1880,35 @@ RawVolume readVolume(const fs::path& path, const std::optional<RawLayout>& rawLa
         fail(path, "not a .nrrd, .nhdr, .mha or .mhd file; --dims and --type are needed for a raw "
                    "file");
     return readRaw(path, *rawLayout);
+}
+
+namespace {
+
+RawVolume readWith(const fs::path& path, const Want& want) {
+    const std::string ext = toLower(path.extension().string());
+    if (ext == ".nrrd" || ext == ".nhdr")
+        return readNrrdImpl(path, want);
+    if (ext == ".mha" || ext == ".mhd")
+        return readMetaImageImpl(path, want);
+    fail(path, "not a .nrrd, .nhdr, .mha or .mhd file; a part of a headerless raw file is read "
+               "with its layout (host/distributed.cpp)");
+}
+
+} // namespace
+
+RawVolume readVolumeHeader(const fs::path& path) {
+    Want want;
+    want.headerOnly = true;
+    return readWith(path, want);
+}
+
+RawVolume readVolumePart(const fs::path& path, int axis, int lo, int hi) {
+    KEYLIGHT_CHECK(axis >= 0 && axis < 3, "readVolumePart: axis must be 0, 1 or 2");
+    Want want;
+    want.axis = axis;
+    want.lo = lo;
+    want.hi = hi;
+    return readWith(path, want);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -7,6 +7,7 @@
 #include "host/cl_error.h"
 #include "host/device.h"
 #include "host/light_volume.h"
+#include "host/memory_plan.h"
 #include "host/raycast.h"
 #include "host/shape_volume.h"
 
@@ -335,6 +336,7 @@ Part readPart(const World& w, const DistributedJob& job) {
                              " ranks need at least " + std::to_string(kGhost) + " each");
         part.slab = slabOf(part.dims.z, w.rank, w.size);
     };
+    VoxelType type = job.layout ? job.layout->type : VoxelType::UInt8;
     try {
         if (job.volume.empty()) { // the built-in scene: generated, then cropped
             const Volume all = makeBuiltinScene(job.sceneSize);
@@ -342,27 +344,36 @@ Part readPart(const World& w, const DistributedJob& job) {
             part.volume = cropSlices(all, part.axis, part.slab.lo, part.slab.hi);
         } else if (job.layout) { // raw: only this rank's slices are read
             split(job.layout->dims, job.layout->spacing);
-        } else { // NRRD and MetaImage: read (decoded) whole, normalized, only the slab kept
-            const RawVolume raw = readVolume(job.volume);
-            const Volume all = normalize(raw, job.window);
-            part.orientation = all.orientation;
-            split(all.dims, all.spacing);
-            part.volume = cropSlices(all, part.axis, part.slab.lo, part.slab.hi);
+        } else { // NRRD and MetaImage: the header, then only this rank's slices
+            const RawVolume header = readVolumeHeader(job.volume);
+            part.orientation = header.orientation;
+            type = header.type;
+            split(header.dims, header.spacing);
         }
     } catch (const std::bad_alloc&) {
         part.error = "out of memory reading the volume";
     } catch (const std::exception& e) {
         part.error = e.what();
     }
-    if (!job.layout || job.volume.empty()) {
+    if (job.volume.empty()) {
         agree(w, part.error);
         return part;
     }
-    // Raw: every rank reaches the window's reductions, even one that failed.
+    // A header's type decides the window's reductions below: every rank must know it.
+    if (!job.layout)
+        agree(w, part.error);
+    // Every rank reaches the window's reductions, even one that failed.
     RawVolume raw;
     try {
-        if (part.error.empty())
+        if (part.error.empty() && job.layout) {
             raw = readRawPart(job.volume, *job.layout, part.axis, part.slab.lo, part.slab.hi);
+        } else if (part.error.empty()) { // in the frame with the split axis and z swapped
+            raw = readVolumePart(job.volume, part.axis, part.slab.lo, part.slab.hi);
+            const glm::ivec3 box = raw.dims;
+            raw.bytes = swapVoxels(std::move(raw.bytes), box, part.axis, voxelSize(raw.type));
+            raw.dims = swapAxis(box, part.axis);
+            raw.spacing = swapAxis(raw.spacing, part.axis);
+        }
     } catch (const std::bad_alloc&) {
         part.error = "out of memory reading its slices";
     } catch (const std::exception& e) {
@@ -376,7 +387,7 @@ Part readPart(const World& w, const DistributedJob& job) {
     if (job.window)
         window = *job.window;
     else
-        window = globalWindow(job.layout->type, raw, first, count, part.error, fromData);
+        window = globalWindow(type, raw, first, count, part.error, fromData);
     try {
         if (part.error.empty()) {
             part.volume = normalize(raw, window);
@@ -436,7 +447,7 @@ public:
         std::string error;
         try {
             ctx_ = openContext(job_.device, SamplingPath::Buffer);
-            checkDeviceMemory(cues, voxels);
+            checkMemory(cues, voxels);
         } catch (const std::exception& e) {
             error = e.what();
         }
@@ -485,30 +496,76 @@ private:
     // What this rank will allocate on its device, against the device's limits: a part that does
     // not fit is refused with the numbers before anything runs (a device that fails an
     // allocation later reports CL_MEM_OBJECT_ALLOCATION_FAILURE, which ends the run too).
-    void checkDeviceMemory(const Cues& cues, std::size_t voxels) const {
+    // The rank's real needs, before anything is allocated: every device buffer (against the
+    // device's sizes) and, with the host memory the rank holds or will hold (its slab of f, the
+    // image and IceT's buffers; on a CPU device the device buffers too), against the cap
+    // (--memory-limit / KEYLIGHT_MEMORY_LIMIT, per rank), the host's MemAvailable and the
+    // address-space limit (RLIMIT_AS, `ulimit -v`): a rank that would run out says so here,
+    // collectively, instead of failing inside the OpenCL runtime (PoCL asserts; exit 134).
+    void checkMemory(const Cues& cues, std::size_t voxels) const {
         const std::size_t slot = LightPropagationKernels::slotBytes(local_);
-        std::vector<std::pair<const char*, std::size_t>> parts = {
-            {"data", voxels * 4}, {"image", std::size_t(params_.width) * params_.height * 16}};
+        const std::size_t pixels = std::size_t(params_.width) * params_.height;
+        std::vector<std::pair<const char*, std::size_t>> parts = {{"data", voxels * 4},
+                                                                  {"image", pixels * 16}};
         if (cues.object)
             parts.push_back({"g volume", voxels * 4});
         if (cues.lightVolume) {
             parts.push_back({"light volume", voxels * 16});
             parts.push_back({"light ring", LightPropagationKernels::kRingSlots * slot});
+            parts.push_back({"light product slice", slot});
             parts.push_back({"y-fastest data copy", voxels * 4}); // where a sweep runs along x
         }
-        std::size_t total = 0;
+        std::size_t device = 0;
         const DeviceInfo& d = ctx_->info();
-        const auto mib = [](std::size_t b) { return std::to_string(b >> 20) + " MiB"; };
+        const auto mib = [](std::size_t b) {
+            return std::to_string((b + (1 << 19)) >> 20) + " MiB";
+        };
         for (const auto& [what, bytes] : parts) {
-            total += bytes;
+            device += bytes;
             if (d.maxAllocBytes && bytes > d.maxAllocBytes)
                 throw Error("out of device memory: its " + std::string(what) + " needs " +
                             mib(bytes) + ", more than one allocation on '" + d.deviceName +
                             "' may hold (" + mib(d.maxAllocBytes) + "); use more ranks");
         }
-        if (d.globalMemBytes && total > d.globalMemBytes)
-            throw Error("out of device memory: its part needs " + mib(total) + ", '" +
+        if (d.globalMemBytes && device > d.globalMemBytes)
+            throw Error("out of device memory: its part needs " + mib(device) + ", '" +
                         d.deviceName + "' has " + mib(d.globalMemBytes) + "; use more ranks");
+        // Host: f (held), the read-back image, IceT's colour buffers (about 3 images).
+        const std::size_t held = part_.volume.f.size() * sizeof(float);
+        const std::size_t host = held + 4 * pixels * 16 + (d.isGpu ? 0 : device);
+        const std::string what = "its part needs " + mib(host) + " (" + mib(device) +
+                                 " of device buffers" + (d.isGpu ? ", " : " in host memory, ") +
+                                 mib(held) + " of data on the host and the image)";
+        const MemoryBudget budget = memoryBudget(d, job_.memoryLimit);
+        if (budget.limit && host > *budget.limit)
+            throw Error("out of memory: " + what + ", more than the memory limit of " +
+                        mib(*budget.limit) +
+                        " per rank (--memory-limit / KEYLIGHT_MEMORY_LIMIT); use more ranks");
+        if (budget.hostAvailable && !d.isGpu && device > *budget.hostAvailable)
+            throw Error("out of memory: " + what + ", more than the host's available " +
+                        mib(*budget.hostAvailable) + " (MemAvailable); use more ranks");
+        struct rlimit as {};
+        if (getrlimit(RLIMIT_AS, &as) == 0 && as.rlim_cur != RLIM_INFINITY) {
+            // Address space already mapped (the OpenCL runtime and its compiler included), what
+            // is still to come, and a reserve for the kernels' builds and the runtime's threads.
+            const std::size_t mapped = mappedBytes();
+            const std::size_t reserve = std::size_t(256) << 20;
+            const std::size_t toCome = (host - held) + reserve;
+            if (mapped + toCome > as.rlim_cur)
+                throw Error("out of memory: " + what + "; with the " + mib(mapped) +
+                            " already mapped and a reserve of " + mib(reserve) +
+                            " for the OpenCL runtime it exceeds the address-space limit of " +
+                            mib(as.rlim_cur) + " (RLIMIT_AS, ulimit -v); use more ranks");
+        }
+    }
+
+    // VmSize of /proc/self/status in bytes (0 where it cannot be read).
+    static std::size_t mappedBytes() {
+        std::ifstream in("/proc/self/status");
+        for (std::string line; std::getline(in, line);)
+            if (line.rfind("VmSize:", 0) == 0)
+                return std::size_t(std::strtoull(line.c_str() + 7, nullptr, 10)) << 10;
+        return 0;
     }
 
     cl::Buffer allocate(std::size_t bytes, const std::string& what) {

@@ -26,8 +26,9 @@ struct DistributedJob {
     RenderParams params;
     std::string output, floatOutput; ///< written by rank 0 (checked before by every rank)
     std::string device;              ///< --device
-    int splitAxis = -1;              ///< 0, 1, 2 (--split x, y, z); -1: splitAxisFor the light
-    bool lanes = true; ///< light sweep and ray cast in lanes on CPU devices (--no-lanes)
+    std::string memoryLimit; ///< --memory-limit per rank ("": $KEYLIGHT_MEMORY_LIMIT, if set)
+    int splitAxis = -1;      ///< 0, 1, 2 (--split x, y, z); -1: splitAxisFor the light
+    bool lanes = true;       ///< light sweep and ray cast in lanes on CPU devices (--no-lanes)
     bool quiet = false, profile = false;
 };
 

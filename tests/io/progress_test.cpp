@@ -91,8 +91,9 @@ TEST_CASE("reading, decompressing and normalizing report their progress", "[prog
     for (const auto& e : rec.events)
         if (e.kind == 'b')
             stages.push_back(e.stage);
-    CHECK(stages == std::vector<std::string>{"reading ramp.raw.gz", "decompressing ramp.raw.gz",
-                                             "normalizing"});
+    // A compressed file is read as it is decoded (in pieces, so that a part never holds it
+    // whole): one stage, its progress the compressed bytes read.
+    CHECK(stages == std::vector<std::string>{"decompressing ramp.raw.gz", "normalizing"});
     for (const auto& stage : stages) {
         INFO(stage);
         double last = 0.0;
