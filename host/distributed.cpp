@@ -74,7 +74,7 @@ namespace {
 struct RankStats {
     double setup = 0, shape = 0, light = 0, lightIdle = 0, raycast = 0, rayWait = 0, composite = 0,
            total = 0;
-    double deviceBytes = 0, hostBytes = 0, peakRss = 0, slices = 0;
+    double deviceBytes = 0, hostBytes = 0, peakRss = 0, readRss = 0, slices = 0;
 };
 constexpr int kStatCount = sizeof(RankStats) / sizeof(double);
 
@@ -318,6 +318,7 @@ struct Part {
     int axis = 2;                ///< the split axis of the file's (world) frame
     glm::dmat3 orientation{1.0}; ///< the volume's index-to-world rotation (Volume::orientation)
     std::string error;
+    double readRss = 0; ///< peak RSS after reading (bytes), before the OpenCL runtime loads
 };
 
 Part readPart(const World& w, const DistributedJob& job) {
@@ -397,6 +398,9 @@ Part readPart(const World& w, const DistributedJob& job) {
         part.error = e.what();
     }
     agree(w, part.error);
+    struct rusage ru {};
+    getrusage(RUSAGE_SELF, &ru);
+    part.readRss = double(ru.ru_maxrss) * 1024.0;
     return part;
 }
 
@@ -487,6 +491,7 @@ public:
         struct rusage ru {};
         getrusage(RUSAGE_SELF, &ru);
         stats_.peakRss = double(ru.ru_maxrss) * 1024.0;
+        stats_.readRss = part_.readRss;
         report();
     }
 
@@ -518,7 +523,9 @@ private:
         std::size_t device = 0;
         const DeviceInfo& d = ctx_->info();
         const auto mib = [](std::size_t b) {
-            return std::to_string((b + (1 << 19)) >> 20) + " MiB";
+            char text[32];
+            std::snprintf(text, sizeof text, "%.1f MiB", double(b) / 1048576.0);
+            return std::string(text);
         };
         for (const auto& [what, bytes] : parts) {
             device += bytes;
@@ -533,9 +540,10 @@ private:
         // Host: f (held), the read-back image, IceT's colour buffers (about 3 images).
         const std::size_t held = part_.volume.f.size() * sizeof(float);
         const std::size_t host = held + 4 * pixels * 16 + (d.isGpu ? 0 : device);
-        const std::string what = "its part needs " + mib(host) + " (" + mib(device) +
-                                 " of device buffers" + (d.isGpu ? ", " : " in host memory, ") +
-                                 mib(held) + " of data on the host and the image)";
+        const std::string what = "its part needs " + mib(host) + " of host memory (" +
+                                 (d.isGpu ? "" : mib(device) + " of device buffers, ") + mib(held) +
+                                 " for its slab of f, " + mib(4 * pixels * 16) +
+                                 " for the image and IceT)";
         const MemoryBudget budget = memoryBudget(d, job_.memoryLimit);
         if (budget.limit && host > *budget.limit)
             throw Error("out of memory: " + what + ", more than the memory limit of " +
@@ -818,18 +826,18 @@ private:
         std::printf("distributed: %d rank(s), slabs along %c (%d slices), %d ghost layers; "
                     "times in ms, memory in MiB\n",
                     w_.size, "xyz"[part_.axis], part_.dims.z, kGhost);
-        std::printf("%4s %6s %7s %6s %6s %7s %7s %7s %7s %7s %8s %9s %8s\n", "rank", "slices",
-                    "device", "slab", "RSS", "setup", "shape", "light", "idle", "ray", "ray wait",
-                    "composite", "total");
+        std::printf("%4s %6s %7s %6s %8s %6s %7s %7s %7s %7s %7s %8s %9s %8s\n", "rank", "slices",
+                    "device", "slab", "read RSS", "RSS", "setup", "shape", "light", "idle", "ray",
+                    "ray wait", "composite", "total");
         for (int r = 0; r < w_.size; ++r) {
             const RankStats& s =
                 *reinterpret_cast<const RankStats*>(&all[std::size_t(r) * kStatCount]);
-            std::printf("%4d %6.0f %7.1f %6.1f %6.0f %7.1f %7.1f %7.1f %7.1f %7.1f %8.1f %9.1f "
-                        "%8.1f\n",
+            std::printf("%4d %6.0f %7.1f %6.1f %8.0f %6.0f %7.1f %7.1f %7.1f %7.1f %7.1f %8.1f "
+                        "%9.1f %8.1f\n",
                         r, s.slices, s.deviceBytes / 1048576.0, s.hostBytes / 1048576.0,
-                        s.peakRss / 1048576.0, s.setup * 1e3, s.shape * 1e3, s.light * 1e3,
-                        s.lightIdle * 1e3, s.raycast * 1e3, s.rayWait * 1e3, s.composite * 1e3,
-                        s.total * 1e3);
+                        s.readRss / 1048576.0, s.peakRss / 1048576.0, s.setup * 1e3, s.shape * 1e3,
+                        s.light * 1e3, s.lightIdle * 1e3, s.raycast * 1e3, s.rayWait * 1e3,
+                        s.composite * 1e3, s.total * 1e3);
         }
     }
 

@@ -44,6 +44,10 @@ keylight_distributed_test(nrrd-ortho 4 nrrd --ortho --camera 60,0,3 --light 0.7,
 # An oblique volume (space directions rotated 25 degrees): the camera and lights turned into the
 # box's frame on every rank as in one process; --split auto from the box-frame light.
 keylight_distributed_test(oblique 3 oblique --mode GI+L+O --light 0.6,-0.3,-1)
+# Parts read by slices (readVolumePart): a raw MetaImage stored permuted with x flipped, split
+# along x (the file's flipped axis 1); a detached raw NRRD with byte skip -1, --split auto.
+keylight_distributed_test(mha-flip 3 mha --split x --mode GI+L --light 0.3,-1,0.2)
+keylight_distributed_test(nhdr-skip 4 nhdr --mode GI+O --light 0.2,0.1,1)
 # The eye inside the volume's z range (composite order from the eye's slab outwards).
 keylight_distributed_test(eye-inside 3 raw --camera 10,2,1.6 --fov 50)
 # The built-in scene (generated on every rank, cropped), another up axis.
@@ -59,4 +63,10 @@ keylight_distributed_test(fail-ranks 3 tiny)
 set_tests_properties(distributed_fail-ranks_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 3: .*at least 4")
 keylight_distributed_test(fail-device 3 scene --device no-such-device)
 set_tests_properties(distributed_fail-device_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 3: --device")
+# Out of memory: only the last rank has a limit (KEYLIGHT_MEMORY_LIMIT=1M, MPMD), then every
+# rank through --memory-limit; the memory check is collective: one message, every rank ends.
+keylight_distributed_test(fail-memory 3 raw --mode GI+L+O)
+set_tests_properties(distributed_fail-memory_np3 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 2 of 3: out of memory: .*memory limit")
+keylight_distributed_test(fail-memory-all 2 nrrd --memory-limit 2M)
+set_tests_properties(distributed_fail-memory-all_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 2: out of memory: .*memory limit of 2.0 MiB")
 keylight_distributed_test(fail-no-launcher 1 raw)

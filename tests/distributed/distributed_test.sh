@@ -27,6 +27,8 @@ raw) input=("$work/field.raw" --dims 61,53,67 --type uint16 --spacing 1,0.8,1.3)
 cut) input=("$work/field_cut.raw" --dims 61,53,67 --type uint16 --spacing 1,0.8,1.3) ;;
 nrrd) input=("$work/field.nrrd") ;;
 oblique) input=("$work/field_oblique.nrrd") ;;
+mha) input=("$work/field_flip.mha") ;;
+nhdr) input=("$work/field_skip.nhdr") ;;
 scene) input=(--scene-size 48) ;;
 tiny) input=(--scene-size 8) ;;
 *) echo "FAIL: unknown volume $volume"; exit 1 ;;
@@ -43,8 +45,14 @@ if [ "$name" = fail-no-launcher ]; then # --distributed outside mpirun: a messag
     echo "FAIL: expected exit 1 and a message naming mpirun (rc $rc)"; exit 1
 fi
 if [[ "$name" == fail-* ]]; then # a rank cannot read its part: one message, every rank ends
-    out=$(timeout 60 "${mpi[@]}" "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" \
-        --distributed "$@" 2>&1)
+    run=("${mpi[@]}" "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" --distributed "$@")
+    if [ "$name" = fail-memory ]; then # only the last rank has a memory limit (MPMD)
+        run=(mpirun --allow-run-as-root --oversubscribe
+            -np $((np - 1)) "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" --distributed "$@"
+            : -np 1 env KEYLIGHT_MEMORY_LIMIT=1M
+            "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" --distributed "$@")
+    fi
+    out=$(timeout 60 "${run[@]}" 2>&1)
     rc=$?
     echo "$out"
     lines=$(grep -c "^keylight: rank" <<<"$out")

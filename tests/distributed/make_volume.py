@@ -1,6 +1,9 @@
 """Writes the distributed tests' volumes into a folder: a 61 x 53 x 67 uint16 field (sizes that 2, 3
 and 4 ranks do not divide) with soft blobs, a hollow shell and a thin dense plate, as a headerless
-raw file and as a gzip NRRD (also with its axes rotated 25 degrees about (1, 2, 3) in world space); and the raw file cut short (the last rank's slices missing)."""
+raw file and as a gzip NRRD (also with its axes rotated 25 degrees about (1, 2, 3) in world space); as
+a raw MetaImage stored with its axes permuted and one flipped, and as a detached raw NRRD whose data
+follows a prefix of unknown length (byte skip -1), both read by slices (readVolumePart); and the raw
+file cut short (the last rank's slices missing)."""
 import gzip
 import sys
 from pathlib import Path
@@ -35,3 +38,15 @@ header = (f"NRRD0004\ntype: uint16\ndimension: 3\nsizes: {nx} {ny} {nz}\n"
           f"space: left-posterior-superior\nspace directions: {dirs}\n"
           "space origin: (0,0,0)\nendian: little\nencoding: gzip\n\n")
 (out / "field_oblique.nrrd").write_bytes(header.encode() + gzip.compress(v.tobytes()))
+
+# MetaImage, raw, attached: file axis 0 runs along world y, axis 1 along -x, axis 2 along z.
+stored = np.ascontiguousarray(v[:, :, ::-1].transpose(0, 2, 1))  # [z, x reversed, y]
+header = (f"ObjectType = Image\nNDims = 3\nDimSize = {ny} {nx} {nz}\n"
+          "TransformMatrix = 0 1 0 -1 0 0 0 0 1\nOffset = 0 0 0\n"
+          "ElementSpacing = 0.8 1 1.3\nElementType = MET_USHORT\nElementDataFile = LOCAL\n")
+(out / "field_flip.mha").write_bytes(header.encode() + stored.tobytes())
+# NRRD, detached raw data after a prefix that only "byte skip: -1" finds.
+(out / "field_skip.raw").write_bytes(b"a prefix of some length\n" * 3 + v.tobytes())
+(out / "field_skip.nhdr").write_text(
+    f"NRRD0004\ntype: uint16\ndimension: 3\nsizes: {nx} {ny} {nz}\nspacings: 1 0.8 1.3\n"
+    "endian: little\nencoding: raw\nbyte skip: -1\ndata file: field_skip.raw\n")
