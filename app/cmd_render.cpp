@@ -492,7 +492,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--memory-limit", o->memoryLimit,
                     "Cap on the memory the device volumes may use, e.g. 2G or 512M (default "
                     "$KEYLIGHT_MEMORY_LIMIT; the device's and, on CPU devices, the host's "
-                    "available memory bound it anyway)");
+                    "available memory bound it anyway; with --distributed: per rank, its host "
+                    "memory included)");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
     cmd->add_option(
