@@ -12,6 +12,8 @@
 #include <bzlib.h>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <optional>
 
 using namespace keylight;
 using namespace keylight::test;
@@ -303,4 +305,52 @@ TEST_CASE("a part outside the volume, or of a file that does not match its heade
                "CompressedData = True\nElementDataFile = LOCAL\n");
     requireInputError([&] { readVolumePart(dir / "cut.mha", 0, 0, 2); }, {"cut.mha", "zlib"});
     requireInputError([&] { readVolumeHeader(dir / "none.raw"); }, {"none.raw", ".nrrd"});
+}
+
+namespace {
+
+// Bytes this process has read through read(2) and pread(2) so far (rchar of /proc/self/io);
+// nullopt where that cannot be read.
+std::optional<std::uint64_t> bytesRead() {
+    std::ifstream in("/proc/self/io");
+    std::string key;
+    std::uint64_t value = 0;
+    while (in >> key >> value)
+        if (key == "rchar:")
+            return value;
+    return std::nullopt;
+}
+
+} // namespace
+
+TEST_CASE("a part of raw data reads its own bytes and not the rest of the file",
+          "[io][part][bytes]") {
+    if (!bytesRead()) {
+        WARN("/proc/self/io cannot be read here: the count of bytes read is not checked");
+        return;
+    }
+    const fs::path dir = scratchDir("io_part_bytes");
+    const RawVolume v = makeTestVolume(VoxelType::UInt16, {64, 64, 64}); // 512 KiB
+    writeBytes(dir / "d.raw", v.bytes);
+    writeText(dir / "d.nhdr", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 64 64 64\n"
+                              "endian: little\nencoding: raw\ndata file: d.raw\n");
+    writeBytes(dir / "a.mha", v.bytes,
+               "ObjectType = Image\nNDims = 3\nTransformMatrix = 0 1 0 -1 0 0 0 0 1\n"
+               "DimSize = 64 64 64\nElementType = MET_USHORT\nElementDataFile = LOCAL\n");
+    for (const char* name : {"d.nhdr", "a.mha"}) {
+        INFO(name);
+        std::uint64_t before = *bytesRead();
+        const RawVolume whole = readVolume(dir / name);
+        CHECK(*bytesRead() - before >= v.bytes.size()); // the counter sees the reads
+        for (int axis = 0; axis < 3; ++axis) {
+            INFO("axis " << axis);
+            before = *bytesRead();
+            const RawVolume part = readVolumePart(dir / name, axis, 10, 14); // 1/16 of it
+            const std::uint64_t read = *bytesRead() - before;
+            CHECK(part.bytes == crop(whole, axis, 10, 14).bytes);
+            // Its 32 KiB and the header's buffered reads, far from the file's 512 KiB.
+            CHECK(read >= part.bytes.size());
+            CHECK(read < part.bytes.size() + 48 * 1024);
+        }
+    }
 }
