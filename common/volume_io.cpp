@@ -837,7 +837,7 @@ Placement unplaced(glm::dvec3 spacing, glm::dvec3 origin) {
 // dirs[i]: world vector of one step along file axis i (its length is the spacing); oldDims: the
 // file's sizes.
 Placement placement(const glm::dvec3 dirs[3], glm::ivec3 oldDims, glm::dvec3 origin,
-                    const fs::path& header, const std::string& field) {
+                    const fs::path& header, const std::string& field, bool warn = true) {
     glm::dvec3 unit[3];
     for (int i = 0; i < 3; ++i) {
         const double n = glm::length(dirs[i]);
@@ -896,7 +896,7 @@ Placement placement(const glm::dvec3 dirs[3], glm::ivec3 oldDims, glm::dvec3 ori
     for (int c = 0; c < 3; ++c)
         shearDeg = std::max(shearDeg, std::acos(std::min(1.0, glm::dot(q[c], rotation[c]))) *
                                           180.0 / 3.14159265358979323846);
-    if (shearDeg > 1e-4) {
+    if (shearDeg > 1e-4 && warn) {
         std::ostringstream msg;
         msg << "keylight: warning: " << header.string() << ": " << field
             << " are not orthogonal (an axis is up to " << shearDeg
@@ -1468,7 +1468,7 @@ RawVolume readNrrdImpl(const fs::path& path, const Want& want) {
         for (int i = 0; i < 3; ++i)
             dirs[i] = (*directions)[i] * signs;
         const glm::ivec3 n{int(sizes[0]), int(sizes[1]), int(sizes[2])};
-        placed = placement(dirs, n, origin * signs, path, "space directions");
+        placed = placement(dirs, n, origin * signs, path, "space directions", want.axis < 0);
     }
     const std::string space =
         directions && spaceName.empty() ? std::string("space directions") : spaceName;
@@ -1791,7 +1791,8 @@ RawVolume readMetaImageImpl(const fs::path& path, const Want& want) {
         for (int i = 0; i < 3; ++i)
             dirs[i] = *axes[i] * spacing[i];
         const glm::ivec3 n{int(dims[0]), int(dims[1]), int(dims[2])};
-        placed = placement(dirs, n, origin, path, matrix ? matrix->key : "AnatomicalOrientation");
+        placed = placement(dirs, n, origin, path, matrix ? matrix->key : "AnatomicalOrientation",
+                           want.axis < 0);
     }
     std::optional<FilePart> part;
     if (want.axis >= 0)

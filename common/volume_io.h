@@ -37,7 +37,7 @@ RawVolume readVolumeHeader(const std::filesystem::path& path);
 /// gzip, bzip2 and zlib data are decoded as a stream of which only the part is kept (the file is
 /// read in pieces, twice for a compressed NRRD with byte skip -1); NRRD ascii and hex are parsed
 /// whole and the part kept. The size checks are readVolume's (a file that does not match its
-/// header fails on every part).
+/// header fails on every part); the warning about sheared axes is readVolumeHeader's only.
 RawVolume readVolumePart(const std::filesystem::path& path, int axis, int lo, int hi);
 
 enum class Compression { None, Gzip };

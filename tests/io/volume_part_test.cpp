@@ -354,3 +354,24 @@ TEST_CASE("a part of raw data reads its own bytes and not the rest of the file",
         }
     }
 }
+
+TEST_CASE("sheared axes: the header warns, a part reads silently", "[io][part][orientation]") {
+    const fs::path dir = scratchDir("io_part_shear");
+    const RawVolume v = makeTestVolume(VoxelType::UInt16, kDims);
+    writeBytes(dir / "shear.nrrd", v.bytes,
+               nrrdHead("ushort", "space: LPS\nspace directions: (1,0,0) (0.2,1,0) (0,0,1)\n"
+                                  "endian: little\nencoding: raw\n\n"));
+    {
+        CerrCapture err;
+        readVolumeHeader(dir / "shear.nrrd");
+        CHECK(err.text.str().find("not orthogonal") != std::string::npos);
+    }
+    CerrCapture err;
+    checkParts(dir / "shear.nrrd"); // its whole reads warn, its parts must not add to them
+    const std::string said = err.text.str();
+    std::size_t warnings = 0;
+    for (std::size_t at = said.find("not orthogonal"); at != std::string::npos;
+         at = said.find("not orthogonal", at + 1))
+        ++warnings;
+    CHECK(warnings == 2); // readVolume and readVolumeHeader in checkParts, no part
+}
