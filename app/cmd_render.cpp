@@ -305,6 +305,7 @@ void runRender(const RenderOptions& given) {
         job.output = o.output;
         job.floatOutput = o.floatOutput;
         job.device = o.deviceFlags.device;
+        job.memoryLimit = o.memoryLimit;
         job.splitAxis = o.split == "x" ? 0 : o.split == "y" ? 1 : o.split == "z" ? 2 : -1;
         job.lanes = !o.noLanes;
         job.quiet = o.quiet;
@@ -491,7 +492,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--memory-limit", o->memoryLimit,
                     "Cap on the memory the device volumes may use, e.g. 2G or 512M (default "
                     "$KEYLIGHT_MEMORY_LIMIT; the device's and, on CPU devices, the host's "
-                    "available memory bound it anyway)");
+                    "available memory bound it anyway; with --distributed: per rank, its host "
+                    "memory included)");
     cmd->add_option("--turntable", o->turntable,
                     "Render N frames orbiting the camera by 360/N degrees each (NAME_000.png ...)");
     cmd->add_option(
