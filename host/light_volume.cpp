@@ -157,6 +157,17 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
     step_ = ctx.programs().kernel(file, "light_step", options);
     flush_ = ctx.programs().kernel(file, "light_flush", options);
     transpose_ = ctx.programs().kernel(file, "light_transpose", options);
+    transposePlanes_ = ctx.programs().kernel(file, "light_transpose_planes", options);
+    // The data's bytes per voxel on the device (host/device_data.h's options; float without).
+    dataBytes_ = dataOptions.find("KL_DATA_UINT8") != std::string::npos ? 1
+                 : dataOptions.find("KL_DATA_UINT16") != std::string::npos ||
+                         dataOptions.find("KL_DATA_INT16") != std::string::npos
+                     ? 2
+                     : 4;
+}
+
+int LightPropagationKernels::chunkPlanes(int nx, std::size_t dataBytes) {
+    return std::min(nx, std::max(8, int(kChunkRowBytes / dataBytes)));
 }
 
 void LightPropagationKernels::transpose(const cl::Buffer& data, glm::ivec3 dims,
@@ -194,7 +205,54 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         else
             p.view = {{ny * nz, ny, 0, 1}}; // transpose(): y fastest, then z, then x
     }
-    const cl::Buffer& sliceData = slices ? *slices : transfer; // unread when p.view.w == 0
+    // Another light scale on buffers with lanes (CPU devices): every tap of a slice lies between
+    // the same two data planes along k, read as planes (kl_scaled_sample, p.view.w = 2): the data
+    // itself along y or z; along x, where a plane's voxels are n.x apart, a chunk of
+    // chunkPlanes() planes with y fastest (light_transpose_planes), made again when the slices
+    // move past it.
+    const bool scaled = !slices && lanes_ > 1 && !ctx_.usesImages() && plan.lightDims != n;
+    const cl_int nx = n.x, ny = n.y, nz = n.z;
+    int chunkFirst = -1; // first data plane along x in chunk_ (-1: none yet)
+    const int planes = chunkPlanes(nx, dataBytes_);
+    if (scaled) {
+        if (plan.axisK == 2)
+            p.view = {{nx * ny, nx, 0, 2}};
+        else if (plan.axisK == 1)
+            p.view = {{nx, nx * ny, 0, 2}};
+        else
+            p.view = {{ny * nz, ny, 0, 2}};
+        p.lightDims.s[3] = 0;
+        if (plan.axisK == 0)
+            withClErrors("allocating the light sweep's data chunk", [&] {
+                chunk_ = cl::Buffer(ctx_.context(), CL_MEM_READ_WRITE,
+                                    std::size_t(planes) * ny * nz * dataBytes_);
+            });
+    }
+    // The data planes along x that slice K' = tapSlice reads, with one plane of margin (the
+    // kernel's float rounding), into the chunk.
+    auto ensureChunk = [&](int tapSlice) {
+        const float dk = (float(tapSlice) + 0.5f) * p.cellToData.s[0];
+        const float k = std::clamp(dk - 0.5f, 0.0f, float(nx - 1));
+        const int k0 = std::min(int(std::floor(k)), std::max(nx - 2, 0));
+        const int lo = std::max(k0 - 1, 0), hi = std::min(k0 + 2, nx - 1);
+        if (chunkFirst >= 0 && lo >= chunkFirst && hi < chunkFirst + planes)
+            return;
+        chunkFirst = std::clamp(plan.direction > 0 ? lo : hi - planes + 1, 0, nx - planes);
+        const cl_int4 d{{nx, ny, nz, planes}};
+        withClErrors("light_transpose_planes arguments", [&] {
+            transposePlanes_.setArg(0, static_cast<const cl::Buffer&>(volume));
+            transposePlanes_.setArg(1, chunk_);
+            transposePlanes_.setArg(2, d);
+            transposePlanes_.setArg(3, cl_int(chunkFirst));
+        });
+        ctx_.enqueue("light_transpose_planes", transposePlanes_,
+                     cl::NDRange((ny + lanes_ - 1) / lanes_, nz), cl::NullRange);
+        p.lightDims.s[3] = chunkFirst;
+    };
+    const cl::Memory& sliceData = slices    ? static_cast<const cl::Memory&>(*slices)
+                                  : !scaled ? static_cast<const cl::Memory&>(transfer) // unread
+                                  : plan.axisK == 0 ? static_cast<const cl::Memory&>(chunk_)
+                                                    : volume;
     // Along y or z a slice's cells are contiguous runs of x: the gather writes the volume itself
     // and two slots suffice. Along x the slices go through all kRingSlots and light_flush.
     const bool direct = plan.axisK != 0;
@@ -260,6 +318,8 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         p.slice.s[2] = plan.firstSlice + s * plan.direction;
         p.ring.s[0] = (s - 1) % slots;
         p.ring.s[1] = s % slots;
+        if (scaled && plan.axisK == 0)
+            ensureChunk(p.slice.s[3]);
         // light_step and light_transmit read the same five first arguments.
         auto setTapArgs = [&](cl::Kernel& k) {
             k.setArg(0, volume);
@@ -298,6 +358,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     }
     if (!direct)
         flush(count - 1);
+    chunk_ = cl::Buffer();
 }
 
 } // namespace keylight

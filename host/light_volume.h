@@ -91,7 +91,8 @@ public:
     /// plan.weight times this sweep's light to `light` instead of overwriting it. slices: where
     /// the light grid is the data grid (scale 1) on buffers, the data the taps read slice by
     /// slice: the data buffer along y or z, its transpose() along x; null: the general sampling
-    /// of `volume`. clear: clearEnds() of the transfer table.
+    /// of `volume` (with lanes at another light scale: `volume`'s planes, along x through a chunk
+    /// of them with y fastest, the same numbers). clear: clearEnds() of the transfer table.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
                const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
@@ -101,10 +102,18 @@ public:
     /// sweeps along x read at light scale 1.
     void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out);
 
+    /// A sweep along x at a light scale other than 1 with lanes reads its taps from a chunk of
+    /// this many data planes along x, y fastest (kernels/light_sweep.cl's
+    /// light_transpose_planes): kChunkRowBytes per (y, z) row, at least 8 planes, at most n.x.
+    static int chunkPlanes(int nx, std::size_t dataBytesPerVoxel);
+    static constexpr std::size_t kChunkRowBytes = 64;
+
 private:
     ClContext& ctx_;
     int lanes_;
-    cl::Kernel entry_, transmit_, gather_, step_, flush_, transpose_;
+    std::size_t dataBytes_ = 4; ///< the data's bytes per voxel on the device
+    cl::Kernel entry_, transmit_, gather_, step_, flush_, transpose_, transposePlanes_;
+    cl::Buffer chunk_;   ///< data planes along x, y fastest (scaled sweeps along x; one sweep)
     cl::Buffer scratch_; ///< light_step's product rows, one block per strip
     std::size_t scratchBytes_ = 0;
 };

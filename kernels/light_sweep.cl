@@ -248,6 +248,63 @@ KL_INLINE lanef kl_slice_sample(KL_DATA_BUFFER slices, const LightParams* p, lan
     return mix(c0, c1, (lanef)(wy));
 }
 
+// Index axis i (0 x, 1 y, 2 z) of v.
+KL_INLINE int kl_axis_of(int4 v) { return v.y + 2 * v.z; }
+KL_INLINE int kl_pick_i(int4 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
+KL_INLINE float kl_pick_f(float4 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
+
+// The data at the tap points of a light scale other than 1 on buffers (p.view.w = 2): the general
+// path's trilinear rule (lanes.clh's kl_corners_lanes and kl_blend_data: the same coordinates,
+// clamps, weights and mixing order, x then y then z) with the corners read from two planes of
+// `slices`, the two data planes along k that every tap of the slice lies between. Plane k of
+// `slices` starts p.view.x values after plane p.lightDims.w (the first it holds), rows along v are
+// p.view.y values apart and u is contiguous: the data volume itself along y or z, along x a chunk
+// of its planes with y fastest (light_transpose_planes). Plane and row bases are 64-bit, the lanes'
+// offsets in a row 32-bit. *visible: the tap point is inside the box.
+KL_INLINE lanef kl_scaled_sample(KL_DATA_BUFFER slices, const LightParams* p, lanef qa, float qb,
+                                 lanei* visible) {
+    const int iu = kl_axis_of(p->axisU), iv = kl_axis_of(p->axisV), ik = kl_axis_of(p->axisK);
+    const int nu = kl_pick_i(p->dims, iu), nv = kl_pick_i(p->dims, iv), nk = kl_pick_i(p->dims, ik);
+    const lanef du = (qa + 0.5f) * kl_pick_f(p->cellToData, iu);
+    const float dv = (qb + 0.5f) * kl_pick_f(p->cellToData, iv);
+    const float dk = ((float)p->slice.w + 0.5f) * kl_pick_f(p->cellToData, ik);
+    *visible = dv >= 0.0f && dv <= (float)nv && dk >= 0.0f && dk <= (float)nk
+                   ? (du >= 0.0f && du <= (lanef)((float)nu))
+                   : (lanei)(0);
+    // kl_corners_lanes per axis.
+    const lanef u = clamp(du - 0.5f, 0.0f, (float)(nu - 1));
+    const float v = clamp(dv - 0.5f, 0.0f, (float)(nv - 1));
+    const float k = clamp(dk - 0.5f, 0.0f, (float)(nk - 1));
+    const lanei u0 = min(kl_convert_lanei(floor(u)), max(nu - 2, 0));
+    const int v0 = min((int)floor(v), max(nv - 2, 0));
+    const int k0 = min((int)floor(k), max(nk - 2, 0));
+    const lanei u1 = min(u0 + 1, nu - 1);
+    const int v1 = min(v0 + 1, nv - 1), k1 = min(k0 + 1, nk - 1);
+    const lanef wu = u - kl_convert_lanef(u0);
+    const lanef wv = (lanef)(v - (float)v0), wk = (lanef)(k - (float)k0);
+    const size_t plane = (size_t)p->view.x, row = (size_t)p->view.y;
+    KL_DATA_BUFFER p0 = slices + (size_t)(k0 - p->lightDims.w) * plane;
+    KL_DATA_BUFFER p1 = slices + (size_t)(k1 - p->lightDims.w) * plane;
+    KL_DATA_BUFFER r00 = p0 + (size_t)v0 * row; // r[k][v]
+    KL_DATA_BUFFER r01 = p0 + (size_t)v1 * row;
+    KL_DATA_BUFFER r10 = p1 + (size_t)v0 * row;
+    KL_DATA_BUFFER r11 = p1 + (size_t)v1 * row;
+    if (ik == 0) { // x = k, y = u, z = v
+        const lanef c00 = mix(kl_gather_data(r00, u0), kl_gather_data(r10, u0), wk);
+        const lanef c10 = mix(kl_gather_data(r00, u1), kl_gather_data(r10, u1), wk);
+        const lanef c01 = mix(kl_gather_data(r01, u0), kl_gather_data(r11, u0), wk);
+        const lanef c11 = mix(kl_gather_data(r01, u1), kl_gather_data(r11, u1), wk);
+        return mix(mix(c00, c10, wu), mix(c01, c11, wu), wv);
+    }
+    const lanef a00 = mix(kl_gather_data(r00, u0), kl_gather_data(r00, u1), wu); // x = u first
+    const lanef a01 = mix(kl_gather_data(r01, u0), kl_gather_data(r01, u1), wu);
+    const lanef a10 = mix(kl_gather_data(r10, u0), kl_gather_data(r10, u1), wu);
+    const lanef a11 = mix(kl_gather_data(r11, u0), kl_gather_data(r11, u1), wu);
+    if (ik == 1) // y = k, z = v
+        return mix(mix(a00, a10, wk), mix(a01, a11, wk), wv);
+    return mix(mix(a00, a01, wv), mix(a10, a11, wv), wk); // z = k, y = v
+}
+
 // P = L_prev * tau at the tap points of extended cells ea0 .. ea0 + KL_LANES - 1 of extended row
 // eb (cell (ea - 1, eb - 1)): out[0..2] = rgb, out[3] = the RDRS10 direct factor d.
 KL_INLINE void kl_product(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
@@ -282,8 +339,10 @@ KL_INLINE void kl_product(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
     lanef f;
     lanei visible;
     const int3 n = p->dims.xyz;
-    if (p->view.w != 0) {
+    if (p->view.w == 1) {
         f = kl_slice_sample(slices, p, qa, qb, a0, wa, b0, wb, fast, &visible);
+    } else if (p->view.w == 2) {
+        f = kl_scaled_sample(slices, p, qa, qb, &visible);
     } else {
         // World point of (q, K') as data cell coordinates, per world axis.
         const float3 U = convert_float3(p->axisU.xyz), V = convert_float3(p->axisV.xyz),
@@ -518,4 +577,22 @@ __kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4
     KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + x;
     for (int j = 0; j < KL_LANES && y0 + j < ny; ++j)
         dst[j] = src[(size_t)j * (size_t)nx];
+}
+
+// Planes x0 .. x0 + dims.w - 1 of the data with y fastest, then z (out[((x - x0) * nz + z) * ny +
+// y]): the chunk a sweep along x at a light scale other than 1 reads its taps from
+// (kl_scaled_sample). One work-item per (y, z) run of KL_LANES values of y, all the chunk's x.
+__kernel void light_transpose_planes(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims,
+                                     int x0) {
+    const int y0 = get_global_id(0) * KL_LANES, z = get_global_id(1);
+    const int nx = dims.x, ny = dims.y, nz = dims.z, count = dims.w;
+    if (y0 >= ny || z >= nz)
+        return;
+    const int rows = min(KL_LANES, ny - y0);
+    KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + (size_t)x0;
+    __global KL_DATA_T* dst = out + (size_t)z * (size_t)ny + (size_t)y0;
+    const size_t plane = (size_t)nz * (size_t)ny;
+    for (int x = 0; x < count; ++x) // the KL_LANES rows stay in the cache across x
+        for (int j = 0; j < rows; ++j)
+            dst[(size_t)x * plane + (size_t)j] = src[(size_t)j * (size_t)nx + (size_t)x];
 }

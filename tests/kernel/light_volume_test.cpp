@@ -278,3 +278,45 @@ TEST_CASE("the lane-packed sweep equals the one-cell sweep", "[light][lanes]") {
     }
     CHECK(compared == 32);
 }
+
+TEST_CASE("the lane sweep at a coarser light scale equals the one-cell sweep", "[light][lanes]") {
+    // With lanes, a light scale other than 1 reads each slice's taps from two data planes
+    // (kl_scaled_sample), along x through chunks of planes with y fastest that are made again as
+    // the slices move (light_transpose_planes): float data gives 16-plane chunks, so the 70 planes
+    // along x take several, in both directions. The one-cell sweep samples the volume itself
+    // (kl_sample_data, skipping empty bricks): the same trilinear rule, so equal up to rounding.
+    const Volume v = test::blobVolume({70, 13, 11}, {1, 0.8, 1.3}, 6);
+    REQUIRE(LightPropagationKernels::chunkPlanes(v.dims.x, sizeof(float)) == 16);
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
+    Renderer lanes(test::testContext(), v, tf), cells(test::testContext(), v, tf);
+    if (lanes.context().usesImages()) {
+        test::skipTest("image sampling: the lane sweep is for buffer devices only (the "
+                       "image-sampling ctest entries leave out [lanes])");
+    }
+    cells.setLaneSweep(false);
+    int compared = 0;
+    for (double scale : {0.5, 0.25})
+        for (Mode mode : {Mode::GI, Mode::RDRS10})
+            for (glm::dvec3 dir :
+                 {glm::dvec3(1, 0.3, -0.2), glm::dvec3(-1, 0.2, 0.1), glm::dvec3(-0.2, -1, 0.4),
+                  glm::dvec3(0.3, 0.2, -1), glm::dvec3(-1, 0.9, 0.95)}) {
+                RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                p.light.axisBlend = dir.y == 0.9;
+                const auto a = lanes.lightVolume(p);
+                const auto b = cells.lightVolume(p);
+                REQUIRE(a.size() == b.size());
+                double worst = 0.0, largest = 0.0;
+                for (std::size_t i = 0; i < a.size(); ++i)
+                    for (int ch = 0; ch < 3; ++ch) {
+                        worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+                        largest = std::max(largest, double(std::abs(1.0f - b[i][ch])));
+                    }
+                INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z
+                                    << " scale " << scale);
+                CHECK(worst <= 1e-6);
+                CHECK(largest > 0.05); // the volume casts a shadow: the taps matter
+                ++compared;
+            }
+    CHECK(compared == 20);
+    CHECK(lanes.context().enqueues("light_transpose_planes") > 8);
+}
