@@ -225,10 +225,11 @@ MemoryPlan chooseStorage(const MemoryDemand& demand, const MemoryBudget& budget,
         if (!sameStorage)
             std::fprintf(stderr,
                          "keylight: --storage auto: %s needs %s, %s allows %s; rendering with "
-                         "%s\n",
+                         "%s (plan peak %s; %s)\n",
                          choiceFlags(requested).c_str(), gib(asked.peak).c_str(),
                          budget.tightest().c_str(), gib(budget.usable()).c_str(),
-                         choiceFlags(fitting->choice).c_str());
+                         choiceFlags(fitting->choice).c_str(), gib(fitting->peak).c_str(),
+                         kAutoRule);
         return *fitting;
     }
     const std::string need = "the volumes need " + gib(asked.peak) + " (largest allocation " +
@@ -340,6 +341,7 @@ void runRender(const RenderOptions& given) {
         const bool fixed = o.storage == "fixed" || o.cmd->count("--light-storage") > 0 ||
                            o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
         MemoryDemand demand = memoryDemand(volume.dims, ctx->usesImages(), frames);
+        demand.lanes = !o.noLanes;
         if (typed)
             if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
                                                     ctx->usesImages()))

@@ -157,6 +157,11 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
         if (!d.images && m == d.dims) // scale 1 on buffers: sweeps along x read a y-fastest copy
             sweep +=
                 add("data volume, y-fastest copy (light sweeps along x)", n * db, choice.keepFloat);
+        else if (!d.images && d.lanes) // other scales: a chunk of planes along x, per sweep
+            sweep += add("data planes along x, y fastest (light sweeps along x; scratch)",
+                         std::uint64_t(LightPropagationKernels::chunkPlanes(d.dims.x, db)) *
+                             d.dims.y * d.dims.z * db,
+                         false);
         if (!floatSampled)
             lightStored = add(std::string("light volume (") + storageName(choice.light) +
                                   (d.images ? ", image)" : ")"),
@@ -165,8 +170,16 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
     std::uint64_t shapeFloat = 0, shapeStored = 0;
     if (d.shape) {
         const bool floatSampled = choice.shape == Storage::Float && !d.images;
-        shapeFloat = add("g volume (float, the filter's)", n * 4, floatSampled || choice.keepFloat);
-        if (!floatSampled)
+        // Float copies released on buffers with lanes: the filter writes the stored g itself.
+        const bool direct = !floatSampled && !d.images && d.lanes && !choice.keepFloat;
+        if (direct)
+            shapeStored = add(std::string("g volume (") + storageName(choice.shape) +
+                                  ", straight from the filter)",
+                              n * shapeStorageBytes(choice.shape), true);
+        else
+            shapeFloat =
+                add("g volume (float, the filter's)", n * 4, floatSampled || choice.keepFloat);
+        if (!floatSampled && !direct)
             shapeStored = add(std::string("g volume (") + storageName(choice.shape) +
                                   (d.images ? ", image)" : ")"),
                               n * shapeStorageBytes(choice.shape), true);
@@ -186,29 +199,39 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
     return plan;
 }
 
+const char* const kAutoRule =
+    "auto keeps the requested storage where it fits, else tries 8-bit g and/or half light at the "
+    "requested light scale, else the finest coarser light scale with 8-bit g and 8-bit light";
+
 std::vector<StorageChoice> storageLadder(const StorageChoice& requested, bool halfLightAllowed) {
     std::vector<StorageChoice> ladder;
     StorageChoice c = requested;
     c.keepFloat = true;
     ladder.push_back(c);
     const Storage smallLight = halfLightAllowed ? Storage::Half : Storage::Byte;
-    // Per light scale (the requested one, then halved down to 1/64): the storage as requested,
-    // 8-bit g, smaller light, both; the float copies released from the second choice on.
-    for (double scale = requested.lightScale;;) {
-        for (int change = 0; change < 4; ++change) {
-            c = requested;
-            c.keepFloat = false;
-            c.lightScale = scale;
-            if (change & 1)
-                c.shape = Storage::Byte;
-            if ((change & 2) && c.light == Storage::Float)
-                c.light = smallLight;
-            if (std::find(ladder.begin(), ladder.end(), c) == ladder.end())
-                ladder.push_back(c);
-        }
-        if (scale <= 1.0 / 64.0 + 1e-12)
-            break;
+    // At the requested light scale: the storage as requested, 8-bit g, smaller light, both; the
+    // float copies released from the second choice on.
+    for (int change = 0; change < 4; ++change) {
+        c = requested;
+        c.keepFloat = false;
+        if (change & 1)
+            c.shape = Storage::Byte;
+        if ((change & 2) && c.light == Storage::Float)
+            c.light = smallLight;
+        if (std::find(ladder.begin(), ladder.end(), c) == ladder.end())
+            ladder.push_back(c);
+    }
+    // Coarser light scales (halved, down to 1/64) with the smallest storage: a coarser light
+    // already changes the image, and 8-bit g and light keep the frame within about 4 bytes per
+    // voxel of 8-bit data (docs/benchmarks.md, issue 13).
+    for (double scale = requested.lightScale; scale > 1.0 / 64.0 + 1e-12;) {
         scale = std::max(scale / 2.0, 1.0 / 64.0);
+        c = requested;
+        c.keepFloat = false;
+        c.lightScale = scale;
+        c.shape = Storage::Byte;
+        c.light = Storage::Byte;
+        ladder.push_back(c);
     }
     return ladder;
 }

@@ -64,6 +64,10 @@ struct MemoryDemand {
     /// The data's bytes per voxel on the device: 4 (float f), or its file's type where it is
     /// uploaded as stored (host/device_data.h: 1 for uint8, 2 for uint16 / int16).
     std::uint64_t dataBytesPerVoxel = 4;
+    /// The lane kernels run (buffer sampling, not --no-lanes): with float copies released, the
+    /// lane shape filter writes half or 8-bit g itself, with no float g; light scales other than
+    /// 1 read chunks of data planes along x.
+    bool lanes = true;
 };
 MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<RenderParams>& frames);
 
@@ -84,11 +88,13 @@ struct MemoryPlan {
 };
 MemoryPlan planMemory(const MemoryDemand& demand, const StorageChoice& choice);
 
-/// The choices `--storage auto` tries, smallest change first: the requested storage with its
-/// float copies kept, then released; then 8-bit g, smaller light (half; 8-bit where the key
-/// light is too bright for half), both; then the same at each coarser light scale (halved, down
-/// to 1/64).
+/// The choices `--storage auto` tries, in order (kAutoRule): the requested storage with its
+/// float copies kept, then released; then at the requested light scale 8-bit g, smaller light
+/// (half; 8-bit where the key light is too bright for half), both; then at each coarser light
+/// scale (halved, down to 1/64) only the smallest storage, 8-bit g and 8-bit light.
 std::vector<StorageChoice> storageLadder(const StorageChoice& requested, bool halfLightAllowed);
+/// storageLadder() in one line, as the auto message and the docs give it.
+extern const char* const kAutoRule;
 
 /// "1.25 GiB" (from 0.1 GiB up) or "12.50 MiB": bytes as text, two decimals.
 std::string gib(std::uint64_t bytes);

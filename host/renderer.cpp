@@ -154,7 +154,7 @@ void Renderer::computeShape() {
         return;
     shapeBuffer_ =
         allocate(std::size_t(dims_.x) * dims_.y * dims_.z * sizeof(float), "the shape volume");
-    ShapeFilterKernel filter(*ctx_, lightLanes_ && lanesFit_, dataFormat_.options());
+    ShapeFilterKernel filter(*ctx_, shapeLanes(), dataFormat_.options());
     const ProgressStage stage("shape pre-pass");
     filter(volumeBuffer_, *shapeBuffer_, dims_);
     if (stage.reporting()) // the stage's time is the kernel's
@@ -167,10 +167,29 @@ void Renderer::ensureShape(Storage storage) {
     // its float copy was released (setKeepFloatCopies).
     if (shapeStored_ == storage)
         return;
+    const bool images = ctx_->usesImages();
+    if (!keepFloat_ && !shapeBuffer_ && !images && storage != Storage::Float && shapeLanes()) {
+        // The float copy would be released at once: the lane filter writes the stored g itself
+        // (for 8 bits after a pass that only finds g's range), the same bytes, a quarter or half
+        // of the memory.
+        ShapeFilterKernel filter(*ctx_, true, dataFormat_.options());
+        const ProgressStage stage("shape pre-pass");
+        if (storage == Storage::Byte && !shapeWindow_)
+            shapeWindow_ = filter.range(volumeBuffer_, dims_);
+        cl::Buffer packed =
+            allocate(count * shapeStorageBytes(storage),
+                     std::string("the shape volume (") + storageName(storage) + ")");
+        filter.stored(volumeBuffer_, packed, dims_, storage, shapeWindow_.value_or(ByteWindow{}));
+        if (stage.reporting())
+            ctx_->finish();
+        shapePacked_ = packed;
+        shapeImage_ = cl::Image3D();
+        shapeStored_ = storage;
+        return;
+    }
     computeShape();
     // Build the new copy first, so that a failure (say an image format the device cannot
     // sample) leaves the previous one intact and consistent with shapeStored_.
-    const bool images = ctx_->usesImages();
     const cl::ImageFormat format = storageImageFormat(storage, false);
     cl::Buffer packed;
     cl::Image3D image;
@@ -200,6 +219,8 @@ void Renderer::ensureShape(Storage storage) {
 }
 
 ByteWindow Renderer::shapeWindow() {
+    if (shapeWindow_)
+        return *shapeWindow_;
     computeShape();
     if (!shapeWindow_)
         shapeWindow_ =

@@ -163,6 +163,8 @@ private:
     bool keepFloat_ = true;
     bool lightLanes_ = true, rayLanes_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
+    /// The lane shape filter (64-bit plane and row offsets: any volume size) on buffers.
+    bool shapeLanes() const { return lightLanes_ && !ctx_->usesImages(); }
 };
 
 } // namespace keylight

@@ -105,10 +105,31 @@ KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
 #define KL_SHAPE_ROWS 4
 #endif
 
-__kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global float* g, int4 n) {
+// What shape_filter_lanes writes (issue 13: the stored g without a float copy):
+//   default: g as float, n.x * n.y * n.z floats;
+//   KL_SHAPE_RANGE: no g, but (min, max) of the work-item's values into out[work-item] (float2;
+//     the host folds them into the 8-bit window, as shape_range does over the float g);
+//   KL_SHAPE_BYTE: g in 8 bits over `window` (x: lo, y: 255 / (hi - lo)), as shape_pack_byte;
+//   KL_SHAPE_HALF: g in binary16, as shape_pack_half.
+#if defined(KL_SHAPE_RANGE)
+#define KL_SHAPE_OUT_T float2
+#elif defined(KL_SHAPE_BYTE)
+#define KL_SHAPE_OUT_T uchar
+#elif defined(KL_SHAPE_HALF)
+#define KL_SHAPE_OUT_T half
+#else
+#define KL_SHAPE_OUT_T float
+#endif
+
+__kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, int4 n,
+                                 float2 window) {
     const int y0 = get_global_id(0) * KL_SHAPE_ROWS, z = get_global_id(1);
-    if (y0 >= n.y || z >= n.z)
+    if (y0 >= n.y || z >= n.z) {
+#ifdef KL_SHAPE_RANGE
+        g[get_global_id(1) * get_global_size(0) + get_global_id(0)] = (float2)(INFINITY, -INFINITY);
+#endif
         return;
+    }
     const size_t sz = (size_t)n.x * (size_t)n.y;
     KL_DATA_BUFFER planeM = f + (size_t)max(z - 1, 0) * sz;
     KL_DATA_BUFFER plane0 = f + (size_t)z * sz;
@@ -118,7 +139,11 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global float* g, int4 n) {
     for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
         row[k] = (size_t)clamp(y0 - 1 + k, 0, n.y - 1) * (size_t)n.x;
     const int rows = min(KL_SHAPE_ROWS, n.y - y0);
-    __global float* out = g + (size_t)z * sz;
+#ifdef KL_SHAPE_RANGE
+    lanef lo = (lanef)(INFINITY), hi = (lanef)(-INFINITY);
+#else
+    __global KL_SHAPE_OUT_T* out = g + (size_t)z * sz;
+#endif
     for (int x0 = 0; x0 < n.x; x0 += KL_LANES) {
         const bool full = x0 + KL_LANES <= n.x;
         lanef across[KL_SHAPE_ROWS + 2];
@@ -133,13 +158,48 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global float* g, int4 n) {
             KL_DATA_BUFFER p = plane0 + row[j + 1];
             const lanef mid = full ? kl_shape_load_data(p + x0) : kl_shape_gather(p, x0, 0, n.x);
             const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
-            __global float* o = out + row[j + 1] + x0;
+#if defined(KL_SHAPE_RANGE)
+            if (count == KL_LANES) {
+                lo = fmin(lo, value);
+                hi = fmax(hi, value);
+            } else {
+                for (int i = 0; i < count; ++i) {
+                    lo = fmin(lo, (lanef)(kl_lane(value, i)));
+                    hi = fmax(hi, (lanef)(kl_lane(value, i)));
+                }
+            }
+#else
+            __global KL_SHAPE_OUT_T* o = out + row[j + 1] + x0;
+#if defined(KL_SHAPE_BYTE)
+            const lanef code = (value - window.x) * window.y;
+            if (count == KL_LANES)
+                KL_CAT(vstore, KL_LANES)(KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(code), 0, o);
+            else
+                for (int i = 0; i < count; ++i)
+                    o[i] = convert_uchar_sat_rte(kl_lane(code, i));
+#elif defined(KL_SHAPE_HALF)
+            if (count == KL_LANES)
+                KL_CAT(KL_CAT(vstore_half, KL_LANES), _rte)(value, 0, o);
+            else
+                for (int i = 0; i < count; ++i)
+                    vstore_half_rte(kl_lane(value, i), i, o);
+#else
             if (count == KL_LANES) {
                 kl_shape_store(value, o);
             } else {
                 for (int i = 0; i < count; ++i)
                     o[i] = kl_lane(value, i);
             }
+#endif
+#endif
         }
     }
+#ifdef KL_SHAPE_RANGE
+    float l = INFINITY, h = -INFINITY;
+    for (int i = 0; i < KL_LANES; ++i) {
+        l = fmin(l, kl_lane(lo, i));
+        h = fmax(h, kl_lane(hi, i));
+    }
+    g[get_global_id(1) * get_global_size(0) + get_global_id(0)] = (float2)(l, h);
+#endif
 }

@@ -4,9 +4,13 @@
 #include "host/memory_plan.h"
 #include "host/renderer.h"
 #include "tests/support/cl_fixture.h"
+#include "tests/support/test_support.h"
 #include "tests/support/volumes.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <optional>
 
 using namespace keylight;
 
@@ -58,12 +62,22 @@ TEST_CASE("the memory plan's light and g volumes are what the renderer holds", "
             true);
         const std::uint64_t shapeFloat = entryBytes(plan, "g volume (float, the filter", false);
         const std::uint64_t shapeFloatHeld = entryBytes(plan, "g volume (float, the", true);
-        const std::uint64_t shapeStored = entryBytes(
-            plan, "g volume (" + std::string(storageName(c.shape)) + (images ? ", image)" : ")"),
-            true);
+        const std::uint64_t shapeStored =
+            entryBytes(plan,
+                       "g volume (" + std::string(storageName(c.shape)) +
+                           (images ? ", image)" : ")"),
+                       true) +
+            entryBytes(plan, "g volume (" + std::string(storageName(c.shape)) + ", straight", true);
         const glm::ivec3 m = r.lightDims(p);
         CHECK(lightFloat == std::uint64_t(m.x) * m.y * m.z * 16);
-        CHECK(shapeFloat == std::uint64_t(v.voxelCount()) * 4);
+        // Released on buffers: the lane filter writes half or 8-bit g with no float copy.
+        const bool direct = !images && !c.keepFloat && c.shape != Storage::Float;
+        CHECK(shapeFloat == (direct ? 0 : std::uint64_t(v.voxelCount()) * 4));
+        if (direct)
+            CHECK(entryBytes(plan,
+                             "g volume (" + std::string(storageName(c.shape)) +
+                                 ", straight from the filter)",
+                             true) == b.shapeSampled);
         // The sampled copy: the packed one, or the float one where the ray cast samples it.
         CHECK(b.lightSampled == (lightStored ? lightStored : lightFloatHeld));
         CHECK(b.lightFloat == (lightStored ? lightFloatHeld : 0));
@@ -87,8 +101,15 @@ TEST_CASE("released float copies change no image and cost no sweep while the sto
     // (params, the light sweeps and g filter passes it costs the released renderer)
     // Float g is the sampled copy on buffers, kept; on images its image is, and the float goes.
     const int floatGFilters = ctx->usesImages() ? 1 : 0;
+    // 8-bit g with the float released: on buffers the lane filter writes it after a pass that
+    // finds g's range (shape_filter_range, shape_filter_byte), on images the float is packed.
+    const int byteGFilters = ctx->usesImages() ? 1 : 2;
+    const auto filterPasses = [&] {
+        return ctx->enqueues("shape_filter") + ctx->enqueues("shape_filter_range") +
+               ctx->enqueues("shape_filter_byte") + ctx->enqueues("shape_filter_half");
+    };
     const std::vector<std::tuple<RenderParams, int, int>> frames = {
-        {frameParams(Storage::Half, Storage::Byte, 1.0), 1, 1},
+        {frameParams(Storage::Half, Storage::Byte, 1.0), 1, byteGFilters},
         {turned, 0, 0},                                           // camera only
         {moved, 1, 0},                                            // a new light
         {frameParams(Storage::Float, Storage::Float, 1.0), 1, 1}, // float copies were released
@@ -98,14 +119,94 @@ TEST_CASE("released float copies change no image and cost no sweep while the sto
         INFO("frame " << i);
         const auto& [p, sweeps, filters] = frames[i];
         const Image a = kept.render(p);
-        const std::uint64_t sweeps0 = ctx->enqueues("light_volume"),
-                            filters0 = ctx->enqueues("shape_filter");
+        const std::uint64_t sweeps0 = ctx->enqueues("light_volume"), filters0 = filterPasses();
         const Image b = released.render(p);
         CHECK(int(ctx->enqueues("light_volume") - sweeps0) == sweeps);
-        CHECK(int(ctx->enqueues("shape_filter") - filters0) == filters);
+        CHECK(int(filterPasses() - filters0) == filters);
         CHECK(a.rgb == b.rgb);
     }
     const Renderer::VolumeBytes b = released.volumeBytes();
     CHECK(b.lightFloat == 0);
     CHECK(b.shapeFloat == 0);
+}
+
+TEST_CASE("the g the lane filter stores itself is the packed float g, byte for byte",
+          "[memory][shape]") {
+    // Renderer::ensureShape with the float copies released on buffers: shape_filter_lanes with
+    // KL_SHAPE_RANGE (the 8-bit window), KL_SHAPE_BYTE and KL_SHAPE_HALF against the float g
+    // packed by storage.cl, for float and uint8 data, on a grid that is no multiple of the 16
+    // lanes or the 8 rows per work-item.
+    auto ctx = test::testContext();
+    if (ctx->usesImages())
+        test::skipTest("image sampling: the g image is made from the float g");
+    const Volume v = test::blobVolume({37, 21, 10}, {1, 1, 1}, 9);
+    RawVolume raw;
+    raw.dims = v.dims;
+    raw.spacing = v.spacing;
+    raw.type = VoxelType::UInt8;
+    for (float f : v.f)
+        raw.bytes.push_back(std::uint8_t(std::lround(std::clamp(f, 0.0f, 1.0f) * 255.0f)));
+    Volume window = v;
+    window.windowLo = 0;
+    window.windowHi = 255;
+    const TransferFunction tf = test::constantTf({1, 0.8, 0.6}, 0.4);
+    for (bool typed : {false, true})
+        for (Storage storage : {Storage::Byte, Storage::Half}) {
+            INFO((typed ? "uint8" : "float") << " data, " << storageName(storage) << " g");
+            auto make = [&] {
+                return typed ? Renderer(ctx, window, raw, tf) : Renderer(ctx, v, tf);
+            };
+            Renderer kept = make(), direct = make();
+            direct.setKeepFloatCopies(false);
+            const std::uint64_t before = ctx->enqueues("shape_filter");
+            const std::vector<float> a = kept.storedShapeVolume(storage);
+            const std::uint64_t keptFilters = ctx->enqueues("shape_filter") - before;
+            const std::vector<float> b = direct.storedShapeVolume(storage);
+            CHECK(ctx->enqueues("shape_filter") - before == keptFilters); // no float g made
+            CHECK(direct.volumeBytes().shapeFloat == 0);
+            REQUIRE(a.size() == b.size());
+            std::size_t differ = 0;
+            for (std::size_t i = 0; i < a.size(); ++i)
+                differ += a[i] != b[i];
+            CHECK(differ == 0);
+            if (storage == Storage::Byte) {
+                CHECK(kept.shapeWindow().lo == direct.shapeWindow().lo);
+                CHECK(kept.shapeWindow().hi == direct.shapeWindow().hi);
+            }
+        }
+}
+
+TEST_CASE("--storage auto: a coarser light only with 8-bit g and light, within 4 bytes per "
+          "voxel at 1024^3",
+          "[memory]") {
+    const StorageChoice requested{Storage::Float, Storage::Float, 1.0, true};
+    const std::vector<StorageChoice> ladder = storageLadder(requested, true);
+    for (const StorageChoice& c : ladder)
+        if (c.lightScale != 1.0) {
+            CHECK(c.shape == Storage::Byte);
+            CHECK(c.light == Storage::Byte);
+        }
+    CHECK(ladder.back().lightScale == 1.0 / 64.0);
+    // The issue's case: 1024^3 uint8, GI+L+O at 512^2, on this 24 GB machine's 20.5 GiB.
+    RenderParams p = frameParams(Storage::Float, Storage::Float, 1.0);
+    p.width = p.height = 512;
+    MemoryDemand d = memoryDemand({1024, 1024, 1024}, false, {p});
+    d.dataBytesPerVoxel = 1;
+    MemoryBudget budget;
+    budget.globalBytes = budget.maxAllocBytes = std::uint64_t(21.5 * (1ull << 30));
+    budget.maxAllocBytes = 8ull << 30;
+    budget.hostAvailable = std::uint64_t(20.5 * (1ull << 30));
+    std::optional<MemoryPlan> chosen;
+    for (const StorageChoice& c : ladder)
+        if (const MemoryPlan plan = planMemory(d, c); plan.fits(budget)) {
+            chosen = plan;
+            break;
+        }
+    REQUIRE(chosen);
+    CHECK(chosen->choice.lightScale == 0.5);
+    CHECK(chosen->choice.shape == Storage::Byte);
+    CHECK(chosen->choice.light == Storage::Byte);
+    const std::uint64_t voxelBytes = 1ull << 30;
+    CHECK(chosen->peak <= std::uint64_t(3.6 * double(voxelBytes))); // room for the process
+    CHECK(chosen->resident <= 3 * voxelBytes);
 }
