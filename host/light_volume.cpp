@@ -9,6 +9,8 @@
 
 namespace keylight {
 
+constexpr int kTransposeRows = 64; // KL_TRANSPOSE_ROWS of light_transpose_planes
+
 static cl_int4 unitAxis(int axis) {
     cl_int4 v{{0, 0, 0, 0}};
     v.s[axis] = 1;
@@ -246,7 +248,7 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             transposePlanes_.setArg(3, cl_int(chunkFirst));
         });
         ctx_.enqueue("light_transpose_planes", transposePlanes_,
-                     cl::NDRange((ny + lanes_ - 1) / lanes_, nz), cl::NullRange);
+                     cl::NDRange((ny + kTransposeRows - 1) / kTransposeRows, nz), cl::NullRange);
         p.lightDims.s[3] = chunkFirst;
     };
     const cl::Memory& sliceData = slices    ? static_cast<const cl::Memory&>(*slices)

@@ -263,7 +263,11 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         productBuffer_ = allocate(slot, "the light product slice");
         lightDims_ = m;
     }
-    const int lanes = lightLanes_ && lanesFit_ ? LightPropagationKernels::kCpuLanes : 1;
+    // At a light scale other than 1 the lane sweep reads the data through 64-bit plane and row
+    // bases (kl_scaled_sample), so it runs for volumes of 2^31 voxels or more too.
+    const bool laneSweepFits =
+        lanesFit_ || (!ctx_->usesImages() && plans.front().lightDims != dims_);
+    const int lanes = lightLanes_ && laneSweepFits ? LightPropagationKernels::kCpuLanes : 1;
     auto& kernels = lightKernels_[{rdrs10, skipEmpty_, lanes}];
     if (!kernels)
         kernels = std::make_unique<LightPropagationKernels>(*ctx_, rdrs10, skipEmpty_, lanes,

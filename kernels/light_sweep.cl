@@ -581,18 +581,21 @@ __kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4
 
 // Planes x0 .. x0 + dims.w - 1 of the data with y fastest, then z (out[((x - x0) * nz + z) * ny +
 // y]): the chunk a sweep along x at a light scale other than 1 reads its taps from
-// (kl_scaled_sample). One work-item per (y, z) run of KL_LANES values of y, all the chunk's x.
+// (kl_scaled_sample). One work-item per run of KL_TRANSPOSE_ROWS values of y in plane z, all the
+// chunk's x: it reads that many short rows of x and writes, per x, one run of y (whole cache
+// lines for 8-bit data).
+#define KL_TRANSPOSE_ROWS 64
 __kernel void light_transpose_planes(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims,
                                      int x0) {
-    const int y0 = get_global_id(0) * KL_LANES, z = get_global_id(1);
+    const int y0 = get_global_id(0) * KL_TRANSPOSE_ROWS, z = get_global_id(1);
     const int nx = dims.x, ny = dims.y, nz = dims.z, count = dims.w;
     if (y0 >= ny || z >= nz)
         return;
-    const int rows = min(KL_LANES, ny - y0);
+    const int rows = min(KL_TRANSPOSE_ROWS, ny - y0);
     KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + (size_t)x0;
     __global KL_DATA_T* dst = out + (size_t)z * (size_t)ny + (size_t)y0;
     const size_t plane = (size_t)nz * (size_t)ny;
-    for (int x = 0; x < count; ++x) // the KL_LANES rows stay in the cache across x
+    for (int x = 0; x < count; ++x) // the rows stay in the cache across x
         for (int j = 0; j < rows; ++j)
             dst[(size_t)x * plane + (size_t)j] = src[(size_t)j * (size_t)nx + (size_t)x];
 }
