@@ -172,15 +172,19 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, i
             __global KL_SHAPE_OUT_T* o = out + row[j + 1] + x0;
 #if defined(KL_SHAPE_BYTE)
             const lanef code = (value - window.x) * window.y;
+#if KL_LANES > 1
             if (count == KL_LANES)
                 KL_CAT(vstore, KL_LANES)(KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(code), 0, o);
             else
+#endif
                 for (int i = 0; i < count; ++i)
                     o[i] = convert_uchar_sat_rte(kl_lane(code, i));
 #elif defined(KL_SHAPE_HALF)
+#if KL_LANES > 1
             if (count == KL_LANES)
                 KL_CAT(KL_CAT(vstore_half, KL_LANES), _rte)(value, 0, o);
             else
+#endif
                 for (int i = 0; i < count; ++i)
                     vstore_half_rte(kl_lane(value, i), i, o);
 #else
