@@ -225,10 +225,11 @@ MemoryPlan chooseStorage(const MemoryDemand& demand, const MemoryBudget& budget,
         if (!sameStorage)
             std::fprintf(stderr,
                          "keylight: --storage auto: %s needs %s, %s allows %s; rendering with "
-                         "%s\n",
+                         "%s (plan peak %s; %s)\n",
                          choiceFlags(requested).c_str(), gib(asked.peak).c_str(),
                          budget.tightest().c_str(), gib(budget.usable()).c_str(),
-                         choiceFlags(fitting->choice).c_str());
+                         choiceFlags(fitting->choice).c_str(), gib(fitting->peak).c_str(),
+                         kAutoRule);
         return *fitting;
     }
     const std::string need = "the volumes need " + gib(asked.peak) + " (largest allocation " +
@@ -341,10 +342,23 @@ void runRender(const RenderOptions& given) {
         const bool fixed = o.storage == "fixed" || o.cmd->count("--light-storage") > 0 ||
                            o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
         MemoryDemand demand = memoryDemand(volume.dims, ctx->usesImages(), frames);
+        demand.lanes = !o.noLanes;
         if (typed)
             if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
                                                     ctx->usesImages()))
                 demand.dataBytesPerVoxel = format->bytesPerVoxel();
+        if (typed && demand.dataBytesPerVoxel != 4 && budget->hostAvailable) {
+            // The bytes read from the file are released right after their upload, before
+            // anything else is allocated: the upload needs its own copy's room now, the volumes
+            // after it may use the file's bytes' room too.
+            const std::uint64_t rawBytes = typed->bytes.size();
+            if (*budget->hostAvailable < rawBytes)
+                throw InputError("not enough memory to upload '" + o.volume + "': its " +
+                                 gib(rawBytes) + " as stored need a device copy, but " +
+                                 gib(*budget->hostAvailable) +
+                                 " of host memory is available (MemAvailable)");
+            *budget->hostAvailable += rawBytes;
+        }
         plan = chooseStorage(demand, *budget, frames.front(), fixed);
         for (RenderParams& f : frames) {
             f.lightStorage = plan->choice.light;
