@@ -17,7 +17,7 @@ target_compile_definitions(keylight_host PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(keylight_host
   PUBLIC keylight_common OpenCL::OpenCL
-  PRIVATE keylight_flags keylight_kernels)
+  PRIVATE keylight_flags keylight_kernels Threads::Threads)
 
 # Distributed rendering (MPI + IceT; optional, KEYLIGHT_DISTRIBUTED in the top CMakeLists.txt).
 if(KEYLIGHT_HAVE_DISTRIBUTED)

@@ -3,8 +3,10 @@
 #include "common/error.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
+#include <thread>
 
 namespace keylight {
 
@@ -89,11 +91,20 @@ Integrals piece(double u, double v, double t0, double t1, glm::dvec4 e0, glm::dv
 
 } // namespace
 
-std::vector<glm::vec4> segmentTable(const std::vector<glm::vec4>& table, int n) {
+double constantCentroid(double tau) {
+    if (tau < 1e-2) // the series 1/2 - tau/12 + tau^3/720 (next term tau^5/30240)
+        return 0.5 - tau / 12.0 + tau * tau * tau / 720.0;
+    return 1.0 / tau + 1.0 / std::expm1(-tau) + 1.0; // e^-t / (1 - e^-t) = -1 - 1 / expm1(-t)
+}
+
+std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, double lengthRatio,
+                                int subdivisions) {
     const int entries = int(table.size());
-    if (entries < 2 || n < 2)
-        throw Error("segmentTable: needs at least 2 transfer entries and 2 table entries, got " +
-                    std::to_string(entries) + " and " + std::to_string(n));
+    if (entries < 2 || n < 2 || subdivisions < 1 || !(lengthRatio > 0.0))
+        throw Error("segmentTable: needs at least 2 transfer entries, 2 table entries, 1 "
+                    "subdivision and a positive step, got " +
+                    std::to_string(entries) + ", " + std::to_string(n) + ", " +
+                    std::to_string(subdivisions) + " and " + std::to_string(lengthRatio));
     const double h = 1.0 / double(entries - 1);
     // Prefix integrals from 0 to each transfer entry, then to each table node.
     std::vector<Integrals> atEntry(entries);
@@ -103,7 +114,7 @@ std::vector<glm::vec4> segmentTable(const std::vector<glm::vec4>& table, int n) 
         atEntry[j + 1] = {atEntry[j].kappa + p.kappa, atEntry[j].colour + p.colour};
     }
     std::vector<Integrals> prefix(n);
-    std::vector<glm::dvec4> diagonal(n); // (C kappa, kappa) at the nodes
+    std::vector<glm::dvec4> diagonal(n); // (C, kappa) at the nodes
     for (int i = 0; i < n; ++i) {
         const double x = double(i) / double(n - 1);
         const int j = std::min(int(std::floor(x / h)), entries - 2);
@@ -113,21 +124,61 @@ std::vector<glm::vec4> segmentTable(const std::vector<glm::vec4>& table, int n) 
         const double w = (x - j * h) / h;
         const glm::dvec4 e = (1.0 - w) * glm::dvec4(table[j]) + w * glm::dvec4(table[j + 1]);
         const double kappa = -std::log1p(-std::min(std::max(e.w, 0.0), 1.0 - kMinTransmittance));
-        diagonal[i] = glm::dvec4(glm::dvec3(e) * kappa, kappa);
+        diagonal[i] = glm::dvec4(glm::dvec3(e), kappa);
     }
-    std::vector<glm::vec4> out(std::size_t(n) * std::size_t(n));
-    for (int i = 0; i < n; ++i)
+    std::vector<float> out(std::size_t(n) * std::size_t(n) * kSegmentEntryFloats);
+    auto row = [&](int i) {
         for (int j = 0; j < n; ++j) {
-            glm::dvec4 e;
+            double alpha = 0.0, centroid = 0.0;
+            glm::dvec3 colour(0.0);
             if (i == j) {
-                e = diagonal[i];
+                const double tau = lengthRatio * diagonal[i].w;
+                alpha = -std::expm1(-tau);
+                colour = alpha * glm::dvec3(diagonal[i]);
+                centroid = tau > 0.0 ? alpha * constantCentroid(tau) : 0.0;
             } else {
-                const double span = double(j - i) / double(n - 1);
-                e = glm::dvec4((prefix[j].colour - prefix[i].colour) / span,
-                               (prefix[j].kappa - prefix[i].kappa) / span);
+                // Sub-intervals between table nodes from i to j, at most `subdivisions`.
+                const int span = std::abs(j - i), m = std::min(span, subdivisions);
+                const int dir = j > i ? 1 : -1;
+                const double scale = lengthRatio * double(n - 1) / double(j - i); // d tau / dP
+                double transmittance = 1.0;
+                int a = i;
+                for (int q = 1; q <= m; ++q) {
+                    const int b = i + dir * int((long(q) * span + m / 2) / m);
+                    const double dp = prefix[b].kappa - prefix[a].kappa;
+                    const double tau = scale * dp;
+                    if (tau > 0.0) {
+                        const double after = transmittance * std::exp(-tau);
+                        const double d = transmittance - after;
+                        const double sa = double(a - i) / double(j - i);
+                        const double sb = double(b - i) / double(j - i);
+                        colour += d * (prefix[b].colour - prefix[a].colour) / dp;
+                        centroid += d * (sa + (sb - sa) * constantCentroid(tau));
+                        alpha += d;
+                        transmittance = after;
+                    }
+                    a = b;
+                }
+                alpha = 1.0 - transmittance; // the same sum, without its rounding
             }
-            out[std::size_t(i) * n + j] = glm::vec4(e);
+            float* e = &out[(std::size_t(i) * n + j) * kSegmentEntryFloats];
+            e[0] = float(colour.r);
+            e[1] = float(colour.g);
+            e[2] = float(colour.b);
+            e[3] = float(alpha);
+            e[4] = float(centroid);
         }
+    };
+    const int threads = int(std::clamp(std::thread::hardware_concurrency(), 1u, 64u));
+    std::vector<std::thread> pool;
+    std::atomic<int> next{0};
+    for (int t = 0; t < threads; ++t)
+        pool.emplace_back([&] {
+            for (int i; (i = next.fetch_add(1)) < n;)
+                row(i);
+        });
+    for (std::thread& t : pool)
+        t.join();
     return out;
 }
 

@@ -134,11 +134,11 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
     ++transferVersion_;
 }
 
-void Renderer::ensureSegments() {
-    if (segmentBuffer_ && segmentVersion_ == transferVersion_)
+void Renderer::ensureSegments(double lengthRatio) {
+    if (segmentBuffer_ && segmentVersion_ == transferVersion_ && segmentStep_ == lengthRatio)
         return;
-    const std::vector<glm::vec4> segments = segmentTable(table_, kSegmentTableSize);
-    const std::size_t bytes = segments.size() * sizeof(glm::vec4);
+    const std::vector<float> segments = segmentTable(table_, kSegmentTableSize, lengthRatio);
+    const std::size_t bytes = segments.size() * sizeof(float);
     if (!segmentBuffer_)
         segmentBuffer_ = allocate(bytes, "the pre-integration table");
     withClErrors("uploading the pre-integration table", [&] {
@@ -147,6 +147,7 @@ void Renderer::ensureSegments() {
     ctx_->countStep("preintegration");
     ctx_->countUpload(bytes);
     segmentVersion_ = transferVersion_;
+    segmentStep_ = lengthRatio;
 }
 
 void Renderer::computeShape() {
@@ -360,7 +361,7 @@ Image Renderer::render(const RenderParams& params) {
                      spacing_, dims_);
     const bool preintegrated = params.integration == Integration::Preintegrated;
     if (preintegrated) {
-        ensureSegments();
+        ensureSegments(params.stepScale);
         rp.segments = {{kSegmentTableSize, 0, 0, 0}};
     }
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);

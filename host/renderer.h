@@ -155,10 +155,11 @@ private:
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
     /// M24's segment table (host/preintegration.h), built on the first pre-integrated frame
-    /// after a transfer-function change.
+    /// after a change of the transfer function or of the step (the table is for one step).
     std::optional<cl::Buffer> segmentBuffer_;
     std::uint64_t segmentVersion_ = 0; ///< transferVersion_ the table was built from
-    void ensureSegments();
+    double segmentStep_ = 0.0;         ///< and the step Delta / Delta0
+    void ensureSegments(double lengthRatio);
     bool skipEmpty_ = true;
     bool keepFloat_ = true;
     bool lightLanes_ = true, rayLanes_ = true;

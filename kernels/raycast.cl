@@ -12,9 +12,10 @@
 //   KL_ORTHO (orthographic camera), KL_USE_IMAGES (sample images instead of buffers; KL_LANES 1),
 //   KL_SKIP_EMPTY (leap over bricks the occupancy grid marks empty; same samples, same image),
 //   KL_LIGHT_HALF / KL_LIGHT_BYTE, KL_SHAPE_HALF / KL_SHAPE_BYTE (stored formats, storage.clh;
-//   decoded with p.lightDecode and p.shapeDecode, per corner), KL_PREINTEGRATED (M24: each
-//   sample composites the segment from the previous sample, read from `segments`, a table of
-//   p.segments.x^2 rgba entries over (f_b, f_e), row f_b (host/preintegration.h); unread
+//   decoded with p.lightDecode and p.shapeDecode, per corner), KL_PREINTEGRATED (M24 as
+//   extended in docs/model.md: each sample composites the segment from the previous sample, read
+//   from `segments`, a table of p.segments.x^2 entries of 5 floats over (f_b, f_e), row f_b
+//   (host/preintegration.h), and samples the cues at the segment's opacity centroid; unread
 //   without it).
 //   KL_PART (host/distributed.*): a rank's part of a distributed render: the box is the whole
 //   volume's (p.halfExtent), the grids are the rank's slab plus ghost layers starting at global
@@ -428,21 +429,22 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
             fPrev = select(fPrev, f, work);
             havePrev = havePrev | work;
-            // (K Delta0, C K Delta0) bilinear in the segment table at (f_b, f_e = f); where
-            // f_b == f the segment is constant: the plain sample (M21), exactly.
+            // (alpha c, alpha, alpha s_c) bilinear in the segment table at (f_b, f_e = f); where
+            // f_b == f the segment is constant: the plain sample's alpha and colour (M21),
+            // exactly, with the centroid of a constant kappa.
             const int ns = p.segments.x;
             const lanef xb = clamp(fb, 0.0f, 1.0f) * (float)(ns - 1);
             const lanef xe = clamp(f, 0.0f, 1.0f) * (float)(ns - 1);
             const lanei ib = min(kl_convert_lanei(xb), ns - 2);
             const lanei ie = min(kl_convert_lanei(xe), ns - 2);
             const lanef wb = xb - kl_convert_lanef(ib), we = xe - kl_convert_lanef(ie);
-            const lanei s0 = (ib * ns + ie) * 4, s1 = s0 + ns * 4;
+            const lanei s0 = (ib * ns + ie) * 5, s1 = s0 + ns * 5;
 #define KL_SEGMENT(c)                                                                              \
-    mix(mix(kl_gather(segments, s0 + (c)), kl_gather(segments, s0 + 4 + (c)), we),                 \
-        mix(kl_gather(segments, s1 + (c)), kl_gather(segments, s1 + 4 + (c)), we), wb)
-            const lanef kSeg = KL_SEGMENT(3);
+    mix(mix(kl_gather(segments, s0 + (c)), kl_gather(segments, s0 + 5 + (c)), we),                 \
+        mix(kl_gather(segments, s1 + (c)), kl_gather(segments, s1 + 5 + (c)), we), wb)
+            const lanef aSeg = KL_SEGMENT(3);
             const lanei flat = fb == f;
-            const lanei shade = work & select(kSeg > 0.0f, alphaTf > 0.0f, flat);
+            const lanei shade = work & select(aSeg > 0.0f, alphaTf > 0.0f, flat);
 #endif
             if (kl_any(shade)) {
                 // M5 (transfer.clh's kl_log_transmittance, per lane).
@@ -451,23 +453,46 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
                 lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
 #ifdef KL_PREINTEGRATED
-                // alpha_seg = 1 - exp(-(Delta / Delta0) K Delta0), c_seg = (C K) / K.
+                // A constant segment: the centroid 1 / tau - e^-tau / (1 - e^-tau) of its
+                // optical depth tau (host/preintegration.h constantCentroid).
+                const lanef tau = -logT;
+                lanef centroid =
+                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                lanef alpha = -expm1(logT);
+                // Otherwise alpha_seg and c_seg, s_c = (alpha c, alpha s_c) / alpha_seg.
                 const lanei segment = shade & !flat;
                 if (kl_any(segment)) {
-                    const lanef inv = 1.0f / select((lanef)(1.0f), kSeg, segment);
-                    logT = select(logT, -p.march.y * kSeg, segment);
+                    const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
+                    alpha = select(alpha, aSeg, segment);
                     cr = select(cr, KL_SEGMENT(0) * inv, segment);
                     cg = select(cg, KL_SEGMENT(1) * inv, segment);
                     cb = select(cb, KL_SEGMENT(2) * inv, segment);
+                    centroid = select(centroid, KL_SEGMENT(4) * inv, segment);
                 }
 #undef KL_SEGMENT
+                // The cues at the segment's centroid, (1 - s_c) Delta before the sample.
+                const lanef back = select((lanef)(0.0f), (1.0f - centroid) * step, shade);
+                const lanef qx = posx - back * dx, qy = posy - back * dy, qz = posz - back * dz;
+                const lanef vx = (qx + h.x) * p.invSpacing.x, vy = (qy + h.y) * p.invSpacing.y;
+#ifdef KL_PART
+                const lanef vz = (qz + h.z) * p.invSpacing.z - (float)p.part.z;
+#else
+                const lanef vz = (qz + h.z) * p.invSpacing.z;
 #endif
+                const kl_point cueAt = kl_point_at(n, vx, vy, vz);
+                const kl_point* cue = &cueAt;
+#else
                 const lanef alpha = -expm1(logT);
+                // The cues at the sample.
+                const lanef qx = posx, qy = posy, qz = posz, vx = ux, vy = uy, vz = uz;
+                const kl_point* cue = &at;
+#endif
 #ifdef KL_CUE_GI
                 {
                     lanef lr, lg, lb;
-                    kl_ray_light(light, p.lightDims.xyz, ux * p.lightCellScale.x,
-                                 uy * p.lightCellScale.y, uz * p.lightCellScale.z, p.lightDecode,
+                    kl_ray_light(light, p.lightDims.xyz, vx * p.lightCellScale.x,
+                                 vy * p.lightCellScale.y, vz * p.lightCellScale.z, p.lightDecode,
                                  &lr, &lg, &lb);
                     cr *= phase * lr;
                     cg *= phase * lg;
@@ -480,7 +505,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     // trilinear sample, times 1 / (2 s); an undefined normal gives k_a + k_d and
                     // no specular.
                     lanef gx, gy, gz;
-                    kl_ray_gradient(volume, n, &at, ux, uy, uz, shade, &gx, &gy, &gz);
+                    kl_ray_gradient(volume, n, cue, vx, vy, vz, shade, &gx, &gy, &gz);
                     gx *= 0.5f * p.invSpacing.x;
                     gy *= 0.5f * p.invSpacing.y;
                     gz *= 0.5f * p.invSpacing.z;
@@ -488,7 +513,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     const lanei defined = len >= p.march.w;
                     const lanef safe = select((lanef)(1.0f), len, defined);
                     const lanef nx = -gx / safe, ny = -gy / safe, nz = -gz / safe;
-                    lanef lx = p.fillPos.x - posx, ly = p.fillPos.y - posy, lz = p.fillPos.z - posz;
+                    lanef lx = p.fillPos.x - qx, ly = p.fillPos.y - qy, lz = p.fillPos.z - qz;
                     const lanef ll = kl_len(lx, ly, lz);
                     lx /= ll;
                     ly /= ll;
@@ -517,7 +542,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_CUE_O
                 {
                     const lanef s =
-                        clamp(kl_ray_shape(shape, n, &at, p.shapeDecode) + p.shading.x, 0.0f, 1.0f);
+                        clamp(kl_ray_shape(shape, n, cue, p.shapeDecode) + p.shading.x, 0.0f, 1.0f);
                     cr *= s;
                     cg *= s;
                     cb *= s;

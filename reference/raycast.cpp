@@ -63,66 +63,134 @@ double localLight(const Scene& scene, const glm::dvec3& p, const glm::dvec3& fil
            fill.ks * std::pow(std::max(glm::dot(n, h), 0.0), fill.shininess);
 }
 
-// M24 directly: the mean extinction per reference step K Delta0 over [fb, fe] of the piecewise-
-// linear transfer function (the integral of kappa = -log(1 - alpha), alpha clamped as M5, divided
-// by fe - fb) and the kappa-weighted mean colour, integrated adaptively in double between the
-// table's entries (where kappa has kinks), with no table of segments. fb == fe: the plain sample.
-} // namespace
-
-Segment integrateSegment(const TransferTable& table, double fb, double fe) {
-    fb = std::clamp(fb, 0.0, 1.0);
-    fe = std::clamp(fe, 0.0, 1.0);
-    if (fb == fe) {
-        const detail::Classification m = detail::classify(table, fb);
-        return {-detail::logTransmittancePerReferenceStep(m.alpha), m.color};
+// The mean of -ln y over y linear from y0 to y1 (both > 0): (Phi(y1) - Phi(y0)) / (y1 - y0),
+// Phi(y) = y - y ln y, or its series about the midpoint where the difference would cancel.
+double meanMinusLog(double y0, double y1) {
+    const double d = y1 - y0, m = 0.5 * (y0 + y1);
+    if (std::abs(d) < 1e-3 * m) {
+        const double r = (d / m) * (d / m);
+        return -std::log(m) + r / 24.0 + r * r / 320.0;
     }
-    const double a = std::min(fb, fe), b = std::max(fb, fe);
-    // (kappa, C kappa) at f.
-    auto integrand = [&](double f) {
-        const detail::Classification m = detail::classify(table, f);
-        const double kappa = -detail::logTransmittancePerReferenceStep(m.alpha);
-        return glm::dvec4(m.color * kappa, kappa);
-    };
-    // 5-point Gauss-Legendre on [u, v].
-    auto gauss = [&](double u, double v) {
-        static const double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
-                                    -0.9061798459386640, 0.9061798459386640};
-        static const double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
-                                    0.2369268850561891, 0.2369268850561891};
-        glm::dvec4 sum(0.0);
-        for (int q = 0; q < 5; ++q)
-            sum += w[q] * integrand(0.5 * (u + v) + 0.5 * (v - u) * x[q]);
-        return 0.5 * (v - u) * sum;
-    };
-    // Halves until the two halves agree with the whole to 1e-13 per unit of f.
-    std::function<glm::dvec4(double, double, glm::dvec4, int)> adapt =
-        [&](double u, double v, glm::dvec4 whole, int depth) {
-            const double m = 0.5 * (u + v);
-            const glm::dvec4 left = gauss(u, m), right = gauss(m, v);
-            const glm::dvec4 d = left + right - whole;
-            const double err = std::max(std::max(std::abs(d.x), std::abs(d.y)),
-                                        std::max(std::abs(d.z), std::abs(d.w)));
-            if (depth >= 40 || err <= 1e-13 * (v - u))
-                return left + right;
-            return adapt(u, m, left, depth + 1) + adapt(m, v, right, depth + 1);
-        };
-    const int n = int(table.size());
-    const double h = 1.0 / double(n - 1);
-    glm::dvec4 sum(0.0);
-    for (double u = a; u < b;) {
-        const double next = std::min(b, (std::floor(u / h + 1e-12) + 1.0) * h);
-        const double v = next > u ? next : b;
-        sum += adapt(u, v, gauss(u, v), 0);
-        u = v;
-    }
-    const double kappa = sum.w / (b - a);
-    if (!(sum.w > 0.0))
-        return {0.0, detail::classify(table, fb).color};
-    return {kappa, glm::dvec3(sum) / sum.w};
+    auto phi = [](double y) { return y - y * std::log(y); };
+    return (phi(y1) - phi(y0)) / d;
 }
 
-Segment integrateSegment(const std::vector<glm::vec4>& table, double fb, double fe) {
-    return integrateSegment(fromSharedTable(table), fb, fe);
+// The opacity centroid of a constant kappa of optical depth tau > 0 (docs/model.md).
+double constantCentroid(double tau) {
+    if (tau < 1e-2)
+        return 0.5 - tau / 12.0 + tau * tau * tau / 720.0;
+    return 1.0 / tau - std::exp(-tau) / -std::expm1(-tau);
+}
+
+} // namespace
+
+// docs/model.md "Pre-integrated segments" directly: f linear in s from f_b to f_e over the
+// segment, tau(s) = lengthRatio * integral_0^s kappa(f(u)) du with kappa = -ln(1 - alpha) (alpha
+// linear between the table's entries, clamped as M5), d alpha = lengthRatio kappa exp(-tau) ds;
+// alpha = 1 - exp(-tau(1)), colour = integral C_tf d alpha / alpha, centroid = integral s
+// d alpha / alpha. On each piece between the table's entries (and the clamp) 1 - alpha is linear
+// in s, so tau is a closed form there, and the two integrals are adaptive Gauss-Legendre in
+// double. No table of segments.
+Segment integrateSegment(const TransferTable& table, double fb, double fe, double lengthRatio) {
+    fb = std::clamp(fb, 0.0, 1.0);
+    fe = std::clamp(fe, 0.0, 1.0);
+    const double minY = 1e-7; // M5
+    if (fb == fe) {
+        const detail::Classification m = detail::classify(table, fb);
+        const double tau = -lengthRatio * detail::logTransmittancePerReferenceStep(m.alpha);
+        return {-std::expm1(-tau), m.color, tau > 0.0 ? constantCentroid(tau) : 0.5};
+    }
+    const int n = int(table.size());
+    const double h = 1.0 / double(n - 1);
+    auto fAt = [&](double s) { return fb + (fe - fb) * s; };
+    // Piece boundaries in s: the table's entries between f_b and f_e.
+    std::vector<double> cuts{0.0};
+    {
+        const double lo = std::min(fb, fe), hi = std::max(fb, fe);
+        std::vector<double> fs;
+        for (long k = long(std::floor(lo / h)) + 1; double(k) * h < hi; ++k)
+            fs.push_back(double(k) * h);
+        if (fe < fb)
+            std::reverse(fs.begin(), fs.end());
+        for (double f : fs)
+            cuts.push_back((f - fb) / (fe - fb));
+        cuts.push_back(1.0);
+    }
+    // 1 - alpha at f, unclamped (linear on a piece).
+    auto y = [&](double s) {
+        return 1.0 - std::clamp(detail::classify(table, fAt(s)).alpha, 0.0, 1.0);
+    };
+    double tauStart = 0.0; // tau at the piece's start
+    double colourR = 0, colourG = 0, colourB = 0, centroid = 0;
+    for (std::size_t c = 0; c + 1 < cuts.size(); ++c) {
+        // Split the piece where 1 - alpha crosses the clamp.
+        const double sa = cuts[c], sb = cuts[c + 1];
+        const double ya = y(sa), yb = y(sb);
+        std::vector<double> sub{sa};
+        if ((ya - minY) * (yb - minY) < 0.0)
+            sub.push_back(sa + (sb - sa) * (minY - ya) / (yb - ya));
+        sub.push_back(sb);
+        for (std::size_t k = 0; k + 1 < sub.size(); ++k) {
+            const double u = sub[k], v = sub[k + 1];
+            if (v <= u)
+                continue;
+            const double yu = std::max(y(u), minY), yv = std::max(y(v), minY);
+            const bool clamped = y(0.5 * (u + v)) <= minY;
+            // tau from u to s inside [u, v].
+            auto tauTo = [&](double s) {
+                if (s <= u)
+                    return 0.0;
+                if (clamped)
+                    return lengthRatio * (s - u) * -std::log(minY);
+                const double ys = yu + (yv - yu) * (s - u) / (v - u);
+                return lengthRatio * (s - u) * meanMinusLog(yu, std::max(ys, minY));
+            };
+            // (C, s) d alpha / ds at s.
+            auto integrand = [&](double s) {
+                const detail::Classification m = detail::classify(table, fAt(s));
+                const double kappa = -detail::logTransmittancePerReferenceStep(m.alpha);
+                const double w = lengthRatio * kappa * std::exp(-(tauStart + tauTo(s)));
+                return glm::dvec4(m.color * w, s * w);
+            };
+            auto gauss = [&](double a, double b) {
+                static const double x[5] = {0.0, -0.5384693101056831, 0.5384693101056831,
+                                            -0.9061798459386640, 0.9061798459386640};
+                static const double wq[5] = {0.5688888888888889, 0.4786286704993665,
+                                             0.4786286704993665, 0.2369268850561891,
+                                             0.2369268850561891};
+                glm::dvec4 sum(0.0);
+                for (int q = 0; q < 5; ++q)
+                    sum += wq[q] * integrand(0.5 * (a + b) + 0.5 * (b - a) * x[q]);
+                return 0.5 * (b - a) * sum;
+            };
+            std::function<glm::dvec4(double, double, glm::dvec4, int)> adapt =
+                [&](double a, double b, glm::dvec4 whole, int depth) {
+                    const double m = 0.5 * (a + b);
+                    const glm::dvec4 left = gauss(a, m), right = gauss(m, b);
+                    const glm::dvec4 d = left + right - whole;
+                    const double err = std::max(std::max(std::abs(d.x), std::abs(d.y)),
+                                                std::max(std::abs(d.z), std::abs(d.w)));
+                    if (depth >= 30 || err <= 1e-13 * (b - a))
+                        return left + right;
+                    return adapt(a, m, left, depth + 1) + adapt(m, b, right, depth + 1);
+                };
+            const glm::dvec4 part = adapt(u, v, gauss(u, v), 0);
+            colourR += part.x;
+            colourG += part.y;
+            colourB += part.z;
+            centroid += part.w;
+            tauStart += tauTo(v);
+        }
+    }
+    const double alpha = -std::expm1(-tauStart);
+    if (!(alpha > 0.0))
+        return {0.0, detail::classify(table, fb).color, 0.5};
+    return {alpha, glm::dvec3(colourR, colourG, colourB) / alpha, centroid / alpha};
+}
+
+Segment integrateSegment(const std::vector<glm::vec4>& table, double fb, double fe,
+                         double lengthRatio) {
+    return integrateSegment(fromSharedTable(table), fb, fe, lengthRatio);
 }
 
 namespace {
@@ -156,10 +224,13 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
         const double f = detail::sampleScalar(scene.volume, scene.data, p);
         double alpha;
         glm::dvec3 c;
+        glm::dvec3 q = p; // where the cues are sampled
         if (preintegrated) {
-            const Segment segment = integrateSegment(scene.table, previous.value_or(f), f);
-            alpha = -std::expm1(-(delta / referenceStep) * segment.kappa);
+            const Segment segment =
+                integrateSegment(scene.table, previous.value_or(f), f, delta / referenceStep);
+            alpha = segment.alpha;
             c = segment.color;
+            q = p - (1.0 - segment.centroid) * delta * ray.direction;
         } else {
             const detail::Classification m = detail::classify(scene.table, f);
             alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
@@ -171,16 +242,16 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
 
         if (scene.cues.lightVolume) {
             const glm::dvec3 light = detail::trilinear<glm::dvec3>(
-                detail::trilinearCorners(scene.light, p), [&](int x, int y, int z) {
+                detail::trilinearCorners(scene.light, q), [&](int x, int y, int z) {
                     return scene.lightVolume.L[scene.light.index(x, y, z)];
                 });
             c *= phaseFactor * light;
         }
         if (scene.cues.local)
-            c *= localLight(scene, p, fillPosition, ray.direction);
+            c *= localLight(scene, q, fillPosition, ray.direction);
         if (scene.cues.object) {
             const double g = detail::trilinear<double>(
-                detail::trilinearCorners(scene.data, p),
+                detail::trilinearCorners(scene.data, q),
                 [&](int x, int y, int z) { return scene.shape[scene.data.index(x, y, z)]; });
             c *= std::clamp(g + params.c, 0.0, 1.0); // M8
         }

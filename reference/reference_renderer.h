@@ -34,16 +34,21 @@ LightVolume lightVolume(const Volume& volume, const TransferTable& tfTable,
                         const KeyLight& keyLight, const LightVolumeParams& params,
                         Propagation propagation, int threads = 0);
 
-/// M24's segment from f_b to f_e, integrated directly (no table): kappa is K Delta0, the mean
-/// over [f_b, f_e] of -ln(1 - alpha) (alpha clamped as M5), color the kappa-weighted mean colour
-/// (C_tf(f_b) where the integral is 0). f_b == f_e: the plain sample.
+/// The segment from f_b to f_e of a step lengthRatio = Delta / Delta0 (M24 as extended in
+/// docs/model.md), integrated directly (no table): alpha = 1 - exp(-tau), tau the optical depth
+/// of kappa = -ln(1 - alpha_tf) (alpha clamped as M5) along f linear over the segment; color =
+/// the self-attenuated colour, integral C_tf d alpha / alpha; centroid = integral s d alpha /
+/// alpha, s in [0, 1] from the segment's start, where the cues are sampled. f_b == f_e: the plain
+/// sample's alpha and colour, with the centroid of a constant kappa.
 struct Segment {
-    double kappa;
+    double alpha;
     glm::dvec3 color;
+    double centroid;
 };
-Segment integrateSegment(const TransferTable& tfTable, double fb, double fe);
+Segment integrateSegment(const TransferTable& tfTable, double fb, double fe, double lengthRatio);
 /// The same over a table of the shared form (common/transfer_function.h), for tests.
-Segment integrateSegment(const std::vector<glm::vec4>& tfTable, double fb, double fe);
+Segment integrateSegment(const std::vector<glm::vec4>& tfTable, double fb, double fe,
+                         double lengthRatio);
 
 /// Renders one frame (M17-M23, and M24 with params.integration); threads = 0 uses all hardware
 /// threads. params.lightStorage and shapeStorage are ignored: the reference stays in double
