@@ -106,21 +106,29 @@ std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, doub
                     std::to_string(entries) + ", " + std::to_string(n) + ", " +
                     std::to_string(subdivisions) + " and " + std::to_string(lengthRatio));
     const double h = 1.0 / double(entries - 1);
-    // Prefix integrals from 0 to each transfer entry, then to each table node.
+    // Prefix integrals from 0 to each transfer entry, then to each table node: of kappa, of
+    // C_tf kappa and of f kappa (the first moment, as the "colour" f of an entry).
+    auto entry = [&](int j) { return glm::dvec4(table[j]); };
+    auto moment = [&](int j) { return glm::dvec4(glm::dvec3(j * h), table[j].w); };
     std::vector<Integrals> atEntry(entries);
+    std::vector<double> momentAtEntry(entries);
     for (int j = 0; j + 1 < entries; ++j) {
-        const Integrals p = piece(j * h, (j + 1) * h, j * h, (j + 1) * h, glm::dvec4(table[j]),
-                                  glm::dvec4(table[j + 1]));
+        const Integrals p = piece(j * h, (j + 1) * h, j * h, (j + 1) * h, entry(j), entry(j + 1));
         atEntry[j + 1] = {atEntry[j].kappa + p.kappa, atEntry[j].colour + p.colour};
+        momentAtEntry[j + 1] =
+            momentAtEntry[j] +
+            piece(j * h, (j + 1) * h, j * h, (j + 1) * h, moment(j), moment(j + 1)).colour.x;
     }
     std::vector<Integrals> prefix(n);
+    std::vector<double> momentPrefix(n);
     std::vector<glm::dvec4> diagonal(n); // (C, kappa) at the nodes
     for (int i = 0; i < n; ++i) {
         const double x = double(i) / double(n - 1);
         const int j = std::min(int(std::floor(x / h)), entries - 2);
-        const Integrals p =
-            piece(j * h, x, j * h, (j + 1) * h, glm::dvec4(table[j]), glm::dvec4(table[j + 1]));
+        const Integrals p = piece(j * h, x, j * h, (j + 1) * h, entry(j), entry(j + 1));
         prefix[i] = {atEntry[j].kappa + p.kappa, atEntry[j].colour + p.colour};
+        momentPrefix[i] = momentAtEntry[j] +
+                          piece(j * h, x, j * h, (j + 1) * h, moment(j), moment(j + 1)).colour.x;
         const double w = (x - j * h) / h;
         const glm::dvec4 e = (1.0 - w) * glm::dvec4(table[j]) + w * glm::dvec4(table[j + 1]);
         const double kappa = -std::log1p(-std::min(std::max(e.w, 0.0), 1.0 - kMinTransmittance));
@@ -136,8 +144,13 @@ std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, doub
                 alpha = -std::expm1(-tau);
                 colour = alpha * glm::dvec3(diagonal[i]);
                 centroid = tau > 0.0 ? alpha * constantCentroid(tau) : 0.0;
-            } else {
-                // Sub-intervals between table nodes from i to j, at most `subdivisions`.
+            } else if (prefix[j].kappa != prefix[i].kappa) {
+                // Sub-intervals between table nodes from i to j, at most `subdivisions`. On
+                // each, with its optical depth tau, transmittance e = exp(-tau) and the
+                // constant-kappa centroid r = 1 / tau - e / (1 - e): the colour is the
+                // kappa-weighted mean plus (C_b - C_a) (r - 1/2) and the centroid the
+                // kappa-weighted mean of s plus (s_b - s_a) (r - 1/2), both exact for a
+                // constant kappa with C linear, and the kappa-weighted means where tau -> 0.
                 const int span = std::abs(j - i), m = std::min(span, subdivisions);
                 const int dir = j > i ? 1 : -1;
                 const double scale = lengthRatio * double(n - 1) / double(j - i); // d tau / dP
@@ -148,14 +161,20 @@ std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, doub
                     const double dp = prefix[b].kappa - prefix[a].kappa;
                     const double tau = scale * dp;
                     if (tau > 0.0) {
-                        const double after = transmittance * std::exp(-tau);
-                        const double d = transmittance - after;
+                        const double e = std::exp(-tau);
+                        const double r = tau < 1e-2 ? 0.5 - tau / 12.0 + tau * tau * tau / 720.0
+                                                    : 1.0 / tau - e / (1.0 - e);
+                        const double d = transmittance * (1.0 - e);
                         const double sa = double(a - i) / double(j - i);
                         const double sb = double(b - i) / double(j - i);
-                        colour += d * (prefix[b].colour - prefix[a].colour) / dp;
-                        centroid += d * (sa + (sb - sa) * constantCentroid(tau));
+                        const double fMean = (momentPrefix[b] - momentPrefix[a]) / dp;
+                        const double sMean = (fMean * double(n - 1) - i) / double(j - i);
+                        colour +=
+                            d * ((prefix[b].colour - prefix[a].colour) / dp +
+                                 (glm::dvec3(diagonal[b]) - glm::dvec3(diagonal[a])) * (r - 0.5));
+                        centroid += d * (sMean + (sb - sa) * (r - 0.5));
                         alpha += d;
-                        transmittance = after;
+                        transmittance *= e;
                     }
                     a = b;
                 }

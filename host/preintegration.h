@@ -15,7 +15,7 @@ constexpr int kSegmentTableSize = 1024;
 /// Floats per entry: (alpha c_seg.rgb, alpha_seg, alpha_seg s_c).
 constexpr int kSegmentEntryFloats = 5;
 /// Sub-intervals a segment is split into at most when it is built (docs/model.md: measured).
-constexpr int kSegmentSubdivisions = 16;
+constexpr int kSegmentSubdivisions = 8;
 
 /// Entry (i, j), row i = f_b, column j = f_e at f = i / (n - 1), for a segment of length
 /// Delta = lengthRatio * Delta0 along which f runs linearly from f_b to f_e: with the extinction

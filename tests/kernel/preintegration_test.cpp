@@ -1,7 +1,9 @@
-// Pre-integrated segments (METHOD.md M24) in both renderers: the segment table against the
-// reference's direct integral, equality with the plain sample where the data is constant, a
-// segment of constant kappa against the closed form, and a thin sphere shell that a step-1
-// Riemann march misses and pre-integration does not.
+// Pre-integrated segments (METHOD.md M24 as extended in docs/model.md: self-attenuated colour,
+// cues at the opacity centroid) in both renderers: the segment table against the reference's
+// direct integral, equality with the plain sample where the data and the shading are constant,
+// a segment of constant kappa against the closed form, the cues at the centroid against a
+// closed form, and a thin sphere shell that a step-1 Riemann march misses and pre-integration
+// does not.
 #include "host/preintegration.h"
 #include "host/renderer.h"
 #include "reference/reference_renderer.h"
@@ -19,25 +21,40 @@ using namespace keylight;
 
 namespace {
 
+// One entry of the segment table: (alpha c, alpha, alpha s_c).
+struct Entry {
+    glm::dvec3 colour{0.0};
+    double alpha = 0, centroid = 0;
+};
+Entry entry(const std::vector<float>& table, int n, int i, int j) {
+    const float* e = &table[(std::size_t(i) * n + j) * kSegmentEntryFloats];
+    return {{e[0], e[1], e[2]}, e[3], e[4]};
+}
+
 // The kernel's lookup (raycast.cl, KL_PREINTEGRATED) in double: bilinear in the table at
-// (f_b, f_e); returns (C K, K).
-glm::dvec4 lookup(const std::vector<glm::vec4>& table, int n, double fb, double fe) {
+// (f_b, f_e).
+Entry lookup(const std::vector<float>& table, int n, double fb, double fe) {
     const double xb = std::clamp(fb, 0.0, 1.0) * (n - 1), xe = std::clamp(fe, 0.0, 1.0) * (n - 1);
     const int ib = std::min(int(xb), n - 2), ie = std::min(int(xe), n - 2);
     const double wb = xb - ib, we = xe - ie;
-    auto at = [&](int i, int j) { return glm::dvec4(table[std::size_t(i) * n + j]); };
-    const glm::dvec4 r0 = (1 - we) * at(ib, ie) + we * at(ib, ie + 1);
-    const glm::dvec4 r1 = (1 - we) * at(ib + 1, ie) + we * at(ib + 1, ie + 1);
-    return (1 - wb) * r0 + wb * r1;
+    Entry out;
+    for (int q = 0; q < 4; ++q) {
+        const double w = (q & 1 ? we : 1 - we) * (q & 2 ? wb : 1 - wb);
+        const Entry e = entry(table, n, ib + (q >> 1), ie + (q & 1));
+        out.colour += w * e.colour;
+        out.alpha += w * e.alpha;
+        out.centroid += w * e.centroid;
+    }
+    return out;
 }
 
-// Max over segment pairs of |alpha_seg| and |alpha_seg * c_seg| differences (Delta = Delta0)
+// Max over segment pairs of |alpha_seg|, |alpha_seg * c_seg| and |alpha_seg * s_c| differences
 // between the table of n entries and the reference's direct integral.
 struct TableError {
-    double alpha = 0, premultiplied = 0;
+    double alpha = 0, premultiplied = 0, centroid = 0;
 };
-TableError tableError(const std::vector<glm::vec4>& tf, const std::vector<glm::vec4>& table,
-                      int n) {
+TableError tableError(const std::vector<glm::vec4>& tf, const std::vector<float>& table, int n,
+                      double ratio) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     TableError e;
@@ -49,13 +66,13 @@ TableError tableError(const std::vector<glm::vec4>& tf, const std::vector<glm::v
             q % 2 ? u(rng) : std::clamp(fb + (u(rng) - 0.5) * 16.0 / 1023.0, 0.0, 1.0);
         if (fb == fe)
             continue;
-        const glm::dvec4 t = lookup(table, n, fb, fe);
-        const reference::Segment r = reference::integrateSegment(tf, fb, fe);
-        const double at = -std::expm1(-t.w), ar = -std::expm1(-r.kappa);
-        const glm::dvec3 ct = t.w > 0 ? glm::dvec3(t) / t.w : glm::dvec3(0.0);
-        e.alpha = std::max(e.alpha, std::abs(at - ar));
+        const Entry t = lookup(table, n, fb, fe);
+        const reference::Segment r = reference::integrateSegment(tf, fb, fe, ratio);
+        e.alpha = std::max(e.alpha, std::abs(t.alpha - r.alpha));
+        e.centroid = std::max(e.centroid, std::abs(t.centroid - r.alpha * r.centroid));
         for (int c = 0; c < 3; ++c)
-            e.premultiplied = std::max(e.premultiplied, std::abs(at * ct[c] - ar * r.color[c]));
+            e.premultiplied =
+                std::max(e.premultiplied, std::abs(t.colour[c] - r.alpha * r.color[c]));
     }
     return e;
 }
@@ -84,11 +101,12 @@ RenderParams shadingOne(bool preintegrated) {
 } // namespace
 
 TEST_CASE("the segment table matches the reference's direct integral", "[preintegration]") {
-    // The table size is chosen by this measurement (docs/model.md): error against the direct
-    // integral, memory, build time. At the chosen size the error must stay within the bound of
-    // bilinear interpolation over cells of h = 1 / (n - 1): |d alpha| <= h * L, L the largest
-    // slope of kappa = -ln(1 - alpha) on a transfer interval (kappa's change across a cell of
-    // the table), capped at 1.
+    // The table size and the sub-intervals are chosen by this measurement (docs/model.md): error
+    // against the direct integral, memory, build time. At the chosen size the error must stay
+    // within the bound of bilinear interpolation over cells of h = 1 / (n - 1): |d alpha| <=
+    // h * L * ratio, L the largest slope of kappa = -ln(1 - alpha) on a transfer interval
+    // (kappa's change across a cell of the table), capped at 1, and the same for alpha c and
+    // alpha s_c (both are integrals of weights in [0, 1] against d alpha).
     for (const std::string name : {"scene", "ct-bone", "bonsai"}) {
         const std::vector<glm::vec4> tf =
             builtinTransferFunction(name).table(kTransferTableSize, {0.0, 1.0});
@@ -98,45 +116,63 @@ TEST_CASE("the segment table matches the reference's direct integral", "[preinte
             slope = std::max(slope,
                              std::abs(kappa(tf[j + 1].w) - kappa(tf[j].w)) * double(tf.size() - 1));
         }
-        for (int n : {128, 256, 512, 1024}) {
-            const auto start = std::chrono::steady_clock::now();
-            const std::vector<glm::vec4> table = segmentTable(tf, n);
-            const double ms =
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                    .count();
-            const TableError e = tableError(tf, table, n);
-            std::printf("segment table %-8s n %4d: %6.2f MiB, build %7.2f ms, max |d alpha| "
-                        "%.3g, max |d alpha c| %.3g\n",
-                        name.c_str(), n, double(table.size() * sizeof(glm::vec4)) / (1 << 20), ms,
-                        e.alpha, e.premultiplied);
-            if (n == kSegmentTableSize) {
-                INFO(name << ": kappa slope " << slope);
-                CHECK(e.alpha <= std::min(1.0, slope / double(n - 1)));
-                CHECK(e.premultiplied <= std::min(1.0, slope / double(n - 1)));
-            }
+        for (double ratio : {1.0, 0.5}) {
+            for (int n : {256, 512, 1024})
+                for (int sub : {4, 8, 16}) {
+                    if (n != kSegmentTableSize && sub != kSegmentSubdivisions)
+                        continue;
+                    const auto start = std::chrono::steady_clock::now();
+                    const std::vector<float> table = segmentTable(tf, n, ratio, sub);
+                    const double ms = std::chrono::duration<double, std::milli>(
+                                          std::chrono::steady_clock::now() - start)
+                                          .count();
+                    const TableError e = tableError(tf, table, n, ratio);
+                    std::printf("segment table %-8s step %.1f n %4d sub %2d: %6.2f MiB, build "
+                                "%7.2f ms, max |d alpha| %.3g, max |d alpha c| %.3g, max |d "
+                                "alpha s_c| %.3g\n",
+                                name.c_str(), ratio, n, sub,
+                                double(table.size() * sizeof(float)) / (1 << 20), ms, e.alpha,
+                                e.premultiplied, e.centroid);
+                    if (n == kSegmentTableSize && sub == kSegmentSubdivisions) {
+                        const double bound = std::min(1.0, ratio * slope / double(n - 1));
+                        INFO(name << ": kappa slope " << slope);
+                        CHECK(e.alpha <= bound);
+                        CHECK(e.premultiplied <= bound);
+                        CHECK(e.centroid <= bound);
+                    }
+                }
+            // At the transfer table's own nodes alpha is the direct integral (float rounding):
+            // the optical depth is a difference of exact prefix integrals; within a span of at
+            // most kSegmentSubdivisions nodes so are the colour and centroid up to the
+            // constant-kappa rule on one transfer interval.
+            const std::vector<float> table = segmentTable(tf, kSegmentTableSize, ratio);
+            for (int i = 0; i < kSegmentTableSize; i += 37)
+                for (int j = 0; j < kSegmentTableSize; j += (i % 2 ? 41 : 3)) {
+                    const double fb = double(i) / (kSegmentTableSize - 1);
+                    const double fe = double(j) / (kSegmentTableSize - 1);
+                    const reference::Segment r = reference::integrateSegment(tf, fb, fe, ratio);
+                    const Entry t = entry(table, kSegmentTableSize, i, j);
+                    INFO(name << " node (" << i << ", " << j << ") step " << ratio);
+                    REQUIRE(t.alpha == Approx(r.alpha).epsilon(1e-5).margin(1e-6));
+                    if (std::abs(j - i) <= kSegmentSubdivisions) {
+                        for (int c = 0; c < 3; ++c)
+                            REQUIRE(t.colour[c] ==
+                                    Approx(r.alpha * r.color[c]).epsilon(1e-3).margin(1e-5));
+                        REQUIRE(t.centroid ==
+                                Approx(r.alpha * r.centroid).epsilon(1e-3).margin(1e-5));
+                    }
+                }
         }
-        // At the transfer table's own nodes the table is the direct integral (float rounding).
-        const std::vector<glm::vec4> table = segmentTable(tf, kSegmentTableSize);
-        for (int i = 0; i < kSegmentTableSize; i += 37)
-            for (int j = 0; j < kSegmentTableSize; j += 41) {
-                if (i == j)
-                    continue;
-                const double fb = double(i) / (kSegmentTableSize - 1);
-                const double fe = double(j) / (kSegmentTableSize - 1);
-                const reference::Segment r = reference::integrateSegment(tf, fb, fe);
-                const glm::vec4 t = table[std::size_t(i) * kSegmentTableSize + j];
-                INFO(name << " node (" << i << ", " << j << ")");
-                REQUIRE(t.w == Approx(r.kappa).epsilon(1e-5).margin(1e-6));
-                for (int c = 0; c < 3; ++c)
-                    REQUIRE(t[c] == Approx(r.kappa * r.color[c]).epsilon(1e-5).margin(1e-6));
-            }
     }
 }
 
 TEST_CASE("where the data is constant the pre-integrated image is the plain one",
           "[preintegration]") {
-    // f constant along every ray: each segment has f_b = f_e, which M24 makes the plain sample
-    // of M21, so both integrations give the same image, in every mode, skipping on and off.
+    // f constant along every ray: each segment has f_b = f_e, which the model makes the plain
+    // sample's alpha and colour of M21, so where the shading is constant too (LOCAL: an
+    // undefined normal gives k_a + k_d everywhere) both integrations give the same image,
+    // skipping on and off. (Elsewhere the cues are sampled at the segment's centroid, not at
+    // the sample.)
     const Volume v =
         test::volumeFrom({14, 12, 10}, {1, 0.8, 1.3}, [](int, int, int) { return 0.6f; });
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.5);
@@ -144,7 +180,7 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
     test::applyTestVariant(renderer);
     for (bool skip : {true, false}) {
         renderer.setEmptySpaceSkipping(skip);
-        for (Mode mode : allModes()) {
+        for (Mode mode : {Mode::Local}) {
             RenderParams p;
             p.mode = mode;
             p.width = 23;
@@ -173,8 +209,9 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
 
 TEST_CASE("a segment of constant kappa matches the closed form", "[preintegration]") {
     // f rises linearly along x; alpha is constant (kappa constant) and C_tf linear in f, so a
-    // segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and c_seg = C_tf at the mean of
-    // f_b and f_e; the first segment of a ray is the plain sample at its first point.
+    // segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and the self-attenuated c_seg =
+    // C_tf at f_b + (f_e - f_b) s_c, s_c = 1 / tau - e^-tau / (1 - e^-tau) the centroid of
+    // tau = -ln(1 - alpha'); the first segment of a ray is the plain sample at its first point.
     const double alpha = 0.3;
     const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0}, background{0.1, 0.2, 0.3};
     const int nx = 16;
@@ -191,12 +228,13 @@ TEST_CASE("a segment of constant kappa matches the closed form", "[preintegratio
         p.background = background;
         auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
         const double a = 1.0 - std::pow(1.0 - alpha, step);
+        const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
         glm::dvec3 want(0.0);
         double t = 1.0, previous = 0.0;
         for (int k = 0; (k + 0.5) * step < nx; ++k) {
             const double fe = f(nx - (k + 0.5) * step); // data cell coordinate of the sample
             const double fb = k == 0 ? fe : previous;
-            const double mean = std::clamp(0.5 * (fb + fe), 0.0, 1.0);
+            const double mean = std::clamp(fb + (fe - fb) * sc, 0.0, 1.0);
             want += t * a * (c0 + (c1 - c0) * mean);
             t *= 1.0 - a;
             previous = fe;
@@ -208,6 +246,55 @@ TEST_CASE("a segment of constant kappa matches the closed form", "[preintegratio
         for (int ch = 0; ch < 3; ++ch) {
             CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(2e-5));
             CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6)); // a float image
+        }
+    }
+}
+
+TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegration]") {
+    // The constant-kappa ray of the test above with the fill light's diffuse term alone
+    // (k_a = k_s = 0, k_d = 1) and the light beside the ray at (0, 3, 0): f rises along x, so
+    // N = -x everywhere (the clamped border taps keep the gradient along +x) and the shading is
+    // |l_x| = |q_x| / |(0, 3, 0) - q|, far from linear along the ray. Each segment's colour is
+    // shaded at q = x_k + (1 - s_c) Delta (the ray runs along -x), s_c = 1 / tau - e^-tau /
+    // (1 - e^-tau).
+    const double alpha = 0.4;
+    const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0};
+    const int nx = 16;
+    auto value = [](double i) { return 0.1 + 0.05 * i; };
+    const Volume v =
+        test::volumeFrom({nx, 8, 8}, {1, 1, 1}, [&](int x, int, int) { return float(value(x)); });
+    const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
+    Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
+    for (double step : {1.0, 0.7, 2.5}) {
+        RenderParams p = shadingOne(true);
+        p.fill.ka = 0.0;
+        p.fill.kd = 1.0;
+        p.fill.position = glm::dvec3(0.0, 3.0, 0.0);
+        p.width = p.height = 1;
+        p.stepScale = step;
+        p.background = {0, 0, 0};
+        auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
+        const double a = 1.0 - std::pow(1.0 - alpha, step);
+        const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
+        glm::dvec3 want(0.0);
+        double t = 1.0, previous = 0.0;
+        for (int k = 0; (k + 0.5) * step < nx; ++k) {
+            const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
+            const double fe = f(u), fb = k == 0 ? fe : previous;
+            const double mean = std::clamp(fb + (fe - fb) * sc, 0.0, 1.0);
+            const double qx = u + (1.0 - sc) * step - 0.5 * nx; // box frame, centred
+            const double shading = std::abs(qx) / std::sqrt(qx * qx + 9.0);
+            want += t * a * shading * (c0 + (c1 - c0) * mean);
+            t *= 1.0 - a;
+            previous = fe;
+        }
+        const Image gpu = renderer.render(p);
+        const Image ref = reference::render(v, renderer.transferTable(), p);
+        INFO("step " << step);
+        for (int ch = 0; ch < 3; ++ch) {
+            CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-4));
+            CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6));
         }
     }
 }
