@@ -20,12 +20,13 @@ namespace {
 // function edge that changes a pixel by far less than this. Measured values are printed.
 constexpr double kMinPsnr = 60.0;
 constexpr double kMaxAbs = 5e-4;
-// Pre-integrated (M24): the OpenCL renderer reads a 1024^2 segment table, the reference
-// integrates directly. The table's error per segment at that resolution, measured against the
-// direct integral (preintegration_test: max |d(alpha c)| 4.4e-4 on the scene's transfer function,
-// 1e-4 on the CT presets; it falls as 1/n^2), reaches a pixel through the few segments of a ray
-// that cross a steep edge of the transfer function: up to four such segments on top of kMaxAbs.
-constexpr double kPreintegratedMaxAbs = kMaxAbs + 4 * 4.4e-4;
+// Pre-integrated (M24 as extended in docs/model.md): the OpenCL renderer reads a 1024^2 segment
+// table, the reference integrates directly. The table's error per segment at that resolution,
+// measured against the direct integral (preintegration_test at step 1: max |d(alpha c)| 1.0e-3
+// on the scene's transfer function, 1.2e-4 on the CT presets, |d(alpha s_c)| 1.5e-4), reaches a
+// pixel through the few segments of a ray that cross a steep edge of the transfer function: up
+// to four such segments on top of kMaxAbs.
+constexpr double kPreintegratedMaxAbs = kMaxAbs + 4 * 1.0e-3;
 
 // raw: the OpenCL renderer gets the data as stored (its type on the device where it reads it so,
 // host/device_data.h) with v's window, as keylight render does; the reference gets v.

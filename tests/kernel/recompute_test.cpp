@@ -133,6 +133,14 @@ TEST_CASE("each change recomputes only what the table says", "[recompute]") {
     renderer.render(p);
     expectDelta("integration switched off and on: ray cast only", c, {0, 0, 0, 0, 2, 0});
     CHECK(tables() - t == 0);
+    // The table is for one step (docs/model.md): a step change builds it again, once.
+    t = tables();
+    const double step = p.stepScale;
+    p.stepScale = 2.0 * step;
+    renderer.render(p);
+    renderer.render(p);
+    CHECK(tables() - t == 1);
+    p.stepScale = step;
     p.integration = Integration::Riemann;
 
     c = counts(*ctx);
