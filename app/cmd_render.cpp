@@ -461,7 +461,8 @@ void addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--integration", o->integration,
                     "Ray integration: riemann (one classified sample per step) or preintegrated "
-                    "(the segment between samples, METHOD M24)")
+                    "(the segment between samples with self-attenuation, cues at its opacity "
+                    "centroid: METHOD M24 extended, docs/model.md)")
         ->capture_default_str();
     cmd->add_option("--window", o->window,
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255 unless it "
