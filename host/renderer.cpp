@@ -134,20 +134,31 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
     ++transferVersion_;
 }
 
-void Renderer::ensureSegments(double lengthRatio) {
-    if (segmentBuffer_ && segmentVersion_ == transferVersion_ && segmentStep_ == lengthRatio)
-        return;
+const cl::Buffer& Renderer::ensureSegments(double lengthRatio) {
+    for (std::size_t i = 0; i < segmentTables_.size(); ++i)
+        if (segmentTables_[i].version == transferVersion_ &&
+            segmentTables_[i].step == lengthRatio) {
+            std::rotate(segmentTables_.begin(), segmentTables_.begin() + long(i),
+                        segmentTables_.begin() + long(i) + 1);
+            return segmentTables_.front().buffer;
+        }
     const std::vector<float> segments = segmentTable(table_, kSegmentTableSize, lengthRatio);
     const std::size_t bytes = segments.size() * sizeof(float);
-    if (!segmentBuffer_)
-        segmentBuffer_ = allocate(bytes, "the pre-integration table");
+    constexpr std::size_t kKept = 2;
+    if (segmentTables_.size() < kKept)
+        segmentTables_.insert(segmentTables_.begin(),
+                              SegmentTable{allocate(bytes, "the pre-integration table")});
+    else // reuse the least recently used table's buffer
+        std::rotate(segmentTables_.begin(), segmentTables_.end() - 1, segmentTables_.end());
+    SegmentTable& table = segmentTables_.front();
     withClErrors("uploading the pre-integration table", [&] {
-        ctx_->queue().enqueueWriteBuffer(*segmentBuffer_, CL_TRUE, 0, bytes, segments.data());
+        ctx_->queue().enqueueWriteBuffer(table.buffer, CL_TRUE, 0, bytes, segments.data());
     });
     ctx_->countStep("preintegration");
     ctx_->countUpload(bytes);
-    segmentVersion_ = transferVersion_;
-    segmentStep_ = lengthRatio;
+    table.version = transferVersion_;
+    table.step = lengthRatio;
+    return table.buffer;
 }
 
 void Renderer::computeShape() {
@@ -360,8 +371,9 @@ Image Renderer::render(const RenderParams& params) {
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
                      spacing_, dims_);
     const bool preintegrated = params.integration == Integration::Preintegrated;
+    const cl::Buffer* segments = &dummyBuffer_;
     if (preintegrated) {
-        ensureSegments(params.stepScale);
+        segments = &ensureSegments(params.stepScale);
         rp.segments = {{kSegmentTableSize, 0, 0, 0}};
     }
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);
@@ -390,7 +402,7 @@ Image Renderer::render(const RenderParams& params) {
     const cl::Memory& shape = cues.object ? sampledShape() : dummy;
     const cl::Memory& light = cues.lightVolume ? sampledLight() : dummy;
     (*raycast)(volume, shape, light, transferBuffer_, occupancyBuffer_, imageBuffer_, rp,
-               preintegrated ? *segmentBuffer_ : dummyBuffer_);
+               *segments);
 
     std::vector<cl_float4> pixels(std::size_t(params.width) * params.height);
     withClErrors("reading the image", [&] {

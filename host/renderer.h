@@ -154,12 +154,18 @@ private:
     MinMaxGrid minMax_;
     Occupancy occupancy_;
     cl::Buffer occupancyBuffer_;
-    /// M24's segment table (host/preintegration.h), built on the first pre-integrated frame
-    /// after a change of the transfer function or of the step (the table is for one step).
-    std::optional<cl::Buffer> segmentBuffer_;
-    std::uint64_t segmentVersion_ = 0; ///< transferVersion_ the table was built from
-    double segmentStep_ = 0.0;         ///< and the step Delta / Delta0
-    void ensureSegments(double lengthRatio);
+    /// The segment tables (host/preintegration.h), each for one step, built on the first
+    /// pre-integrated frame after a change of the transfer function or of the step. Two are
+    /// kept, the last used first, so that the viewer's drag preview (twice the step) and the
+    /// full frame do not rebuild each other's.
+    struct SegmentTable {
+        cl::Buffer buffer;
+        std::uint64_t version = 0; ///< transferVersion_ the table was built from
+        double step = 0.0;         ///< and the step Delta / Delta0
+    };
+    std::vector<SegmentTable> segmentTables_;
+    /// The table for this step and the current transfer function (front of segmentTables_).
+    const cl::Buffer& ensureSegments(double lengthRatio);
     bool skipEmpty_ = true;
     bool keepFloat_ = true;
     bool lightLanes_ = true, rayLanes_ = true;

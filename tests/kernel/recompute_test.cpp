@@ -140,6 +140,13 @@ TEST_CASE("each change recomputes only what the table says", "[recompute]") {
     renderer.render(p);
     renderer.render(p);
     CHECK(tables() - t == 1);
+    // Two tables are kept (the viewer's drag preview doubles the step): back to the first step
+    // and to the second again builds nothing.
+    p.stepScale = step;
+    renderer.render(p);
+    p.stepScale = 2.0 * step;
+    renderer.render(p);
+    CHECK(tables() - t == 1);
     p.stepScale = step;
     p.integration = Integration::Riemann;
 
