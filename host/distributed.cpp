@@ -403,6 +403,8 @@ SweepPlan localPlan(const SweepPlan& global, glm::ivec3 local) {
     lp.dims = {{local.x, local.y, local.z, lp.dims.s[3]}};
     lp.lightDims = {{local.x, local.y, local.z, 0}};
     lp.slice = {{local[p.axisU], local[p.axisV], 0, 0}};
+    const glm::ivec3 s = xFastestStrides(local); // the rank's light, x fastest
+    lp.lightStride = {{s.x, s.y, s.z, 0}};
     return p;
 }
 

@@ -84,10 +84,42 @@ SweepPlan planAlong(const SweepFrame& f, int k, glm::ivec3 dataDims, glm::dvec3 
     p.offset = {
         {float(plan.offset.x), float(plan.offset.y), float(plan.pathRatio), float(lp.chroma)}};
     p.mix = {{float(lp.rdrsBeta), 1.0f, 0.0f, 0.0f}};
+    const glm::ivec3 s = xFastestStrides(plan.lightDims);
+    p.lightStride = {{s.x, s.y, s.z, 0}};
     return plan;
 }
 
 } // namespace
+
+glm::ivec3 xFastestStrides(glm::ivec3 m) {
+    return {1, m.x, m.x * m.y};
+}
+
+glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans) {
+    KEYLIGHT_CHECK(!plans.empty(), "a light layout for no sweep");
+    const glm::ivec3 m = plans.front().lightDims;
+    int order[3]; // slowest, middle, fastest
+    if (plans.size() == 1) {
+        order[0] = plans[0].axisK;
+        order[1] = plans[0].axisV;
+        order[2] = plans[0].axisU;
+    } else {
+        // The sweeps along y and z have u = x; the first of them writes whole slices.
+        order[2] = 0;
+        order[0] = plans[0].axisK != 0 ? plans[0].axisK : plans[1].axisK;
+        order[1] = 3 - order[0];
+    }
+    glm::ivec3 s(0);
+    s[order[2]] = 1;
+    s[order[1]] = m[order[2]];
+    s[order[0]] = m[order[2]] * m[order[1]];
+    return s;
+}
+
+void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 s) {
+    for (SweepPlan& plan : plans)
+        plan.params.lightStride = {{s.x, s.y, s.z, 0}};
+}
 
 glm::dvec3 axisBlendWeights(glm::dvec3 w) {
     constexpr double rho0 = 0.75; // docs/model.md "Axis blending"
@@ -195,9 +227,13 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             p.view = {{ny * nz, ny, 0, 1}}; // transpose(): y fastest, then z, then x
     }
     const cl::Buffer& sliceData = slices ? *slices : transfer; // unread when p.view.w == 0
-    // Along y or z a slice's cells are contiguous runs of x: the gather writes the volume itself
-    // and two slots suffice. Along x the slices go through all kRingSlots and light_flush.
-    const bool direct = plan.axisK != 0;
+    // Where u is the layout's fastest axis a slice's rows are contiguous runs: the gather writes
+    // the volume itself and two slots suffice. Else the slices go through all kRingSlots and
+    // light_flush writes runs along k, which must then be the fastest axis.
+    const cl_int4 stride = p.lightStride;
+    const bool direct = stride.s[plan.axisU] == 1;
+    if (!direct && stride.s[plan.axisK] != 1)
+        throw Error("light_sweep: the light layout has neither u nor k fastest");
     const int slots = direct ? 2 : kRingSlots;
     p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];

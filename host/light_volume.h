@@ -35,6 +35,19 @@ SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& lig
 std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
                                   const LightVolumeParams& params, int transferSize);
 
+/// The light volume's layout as cell strides along x, y, z: x fastest, (1, m.x, m.x * m.y), which
+/// planSweep and planSweeps put in params.lightStride, images and the distributed ranks use.
+glm::ivec3 xFastestStrides(glm::ivec3 m);
+
+/// The layout that follows the sweeps (buffer devices; kernels/light_sweep.cl): for a single
+/// sweep the sweep's own order, k slowest, then v, then u, so that every slice is one contiguous
+/// block of the volume; for an axis blend u of the sweeps along y and z (x) fastest, the first
+/// of them slowest, and the sweep along x, if any, stores through the ring as runs of x.
+glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans);
+
+/// Puts strides (a permutation layout of plans' light grid) into every plan's params.
+void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 strides);
+
 /// Axis-blending weights W_i for an index-space light direction (zero where an axis is not swept).
 glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 
@@ -85,13 +98,14 @@ public:
                                                std::size_t(m.y + 2) * std::size_t(m.z + 2)});
         return (maxSlice + kSlicePadding) * 4 * sizeof(float);
     }
-    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v +
-    /// kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) + kSlicePadding float4.
-    /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
-    /// plan.weight times this sweep's light to `light` instead of overwriting it. slices: where
-    /// the light grid is the data grid (scale 1) on buffers, the data the taps read slice by
-    /// slice: the data buffer along y or z, its transpose() along x; null: the general sampling
-    /// of `volume`. clear: clearEnds() of the transfer table.
+    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4 in the layout
+    /// plan.params.lightStride: where u is not its fastest axis, k must be). ring:
+    /// kRingSlots*(m_u*m_v + kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) +
+    /// kSlicePadding float4. occupancy: one byte per brick (empty-space skipping), bricks its size.
+    /// accumulate: add plan.weight times this sweep's light to `light` instead of overwriting it.
+    /// slices: where the light grid is the data grid (scale 1) on buffers, the data the taps read
+    /// slice by slice: the data buffer along y or z, its transpose() along x; null: the general
+    /// sampling of `volume`. clear: clearEnds() of the transfer table.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
                const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,

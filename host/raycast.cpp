@@ -91,6 +91,7 @@ RaycastParams makeRaycastParams(glm::ivec3 dims, glm::dvec3 spacing, glm::ivec3 
     p.shading = {{float(rp.c), float(rp.phaseG), 0, 0}};
     p.dims = {{dims.x, dims.y, dims.z, transferSize}};
     p.lightDims = {{lightDims.x, lightDims.y, lightDims.z, 0}};
+    p.lightStride = {{1, lightDims.x, lightDims.x * lightDims.y, 0}}; // x fastest
     p.image = {{rp.width, rp.height, 0, 0}};
     return p;
 }

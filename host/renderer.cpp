@@ -231,8 +231,13 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     KeyLight boxLight = params.keyLight;
     if (const auto unit = unitDirection(params.keyLight.direction))
         boxLight.direction = glm::transpose(orientation_) * *unit;
-    const std::vector<SweepPlan> plans =
+    std::vector<SweepPlan> plans =
         planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
+    // On buffers the light volume's layout follows the sweeps, so that they write whole slices
+    // (kernels/light_sweep.cl); images are x fastest.
+    const glm::ivec3 strides =
+        ctx_->usesImages() ? xFastestStrides(plans.front().lightDims) : sweepStrides(plans);
+    setLightStrides(plans, strides);
     if (plans.front().lightDims != lightDims_ || !lightBuffer_() || !ringBuffer_()) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
@@ -277,6 +282,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         }
     }
     lightKey_ = key;
+    lightStrides_ = strides;
     ++lightVersion_;
     if (!keepFloat_) // the scratch goes; storeLight releases the float light once packed
         ringBuffer_ = productBuffer_ = cl::Buffer(), transposedBuffer_.reset();
@@ -354,6 +360,8 @@ Image Renderer::render(const RenderParams& params) {
         ensureShape(params.shapeStorage);
     RaycastParams rp = makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize,
                                          params, orientation_);
+    if (cues.lightVolume)
+        rp.lightStride = {{lightStrides_.x, lightStrides_.y, lightStrides_.z, 0}};
     setStorageDecode(rp, lightKey_ ? lightKey_->intensity : glm::dvec3(0.0),
                      shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
@@ -426,9 +434,20 @@ std::vector<glm::vec3> Renderer::lightVolume(const RenderParams& params) {
     });
     ctx_->finish();
     std::vector<glm::vec3> out(raw.size());
-    for (std::size_t i = 0; i < raw.size(); ++i)
-        out[i] = {raw[i].s[0], raw[i].s[1], raw[i].s[2]};
+    forEachLightCell([&](std::size_t i, std::size_t at) {
+        out[i] = {raw[at].s[0], raw[at].s[1], raw[at].s[2]};
+    });
     return out;
+}
+
+void Renderer::forEachLightCell(const std::function<void(std::size_t, std::size_t)>& f) const {
+    const glm::ivec3 m = lightDims_;
+    const glm::ivec3 s = ctx_->usesImages() ? xFastestStrides(m) : lightStrides_;
+    std::size_t i = 0;
+    for (int z = 0; z < m.z; ++z)
+        for (int y = 0; y < m.y; ++y)
+            for (int x = 0; x < m.x; ++x, ++i)
+                f(i, std::size_t(x) * s.x + std::size_t(y) * s.y + std::size_t(z) * s.z);
 }
 
 std::vector<std::uint8_t> Renderer::readSampled(const cl::Memory& memory, glm::ivec3 dims,
@@ -477,9 +496,9 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
     const std::vector<std::uint8_t> raw =
         readSampled(sampledLight(), lightDims_, item, "the stored light volume");
     std::vector<glm::vec3> L(raw.size() / item);
-    for (std::size_t i = 0; i < L.size(); ++i)
+    forEachLightCell([&](std::size_t i, std::size_t cell) {
         for (int c = 0; c < 3; ++c) {
-            const std::uint8_t* at = raw.data() + i * item;
+            const std::uint8_t* at = raw.data() + cell * item;
             if (storage == Storage::Float) {
                 std::memcpy(&L[i][c], at + 4 * c, 4);
             } else if (storage == Storage::Half) {
@@ -490,6 +509,7 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
                 L[i][c] = decodeLightByte(at[c], float(lightKey_->intensity[c]));
             }
         }
+    });
     return L;
 }
 

@@ -70,7 +70,8 @@ public:
     std::vector<float> storedShapeVolume(Storage storage);
     /// The 8-bit g encoding's window: the g volume's own [min, max] (computes g if needed).
     ByteWindow shapeWindow();
-    /// Light volume for params as computed on the device (rgb per cell, x fastest).
+    /// Light volume for params as computed on the device (rgb per cell, x fastest, whatever the
+    /// layout on the device).
     std::vector<glm::vec3> lightVolume(const RenderParams& params);
     /// Light volume as the ray cast samples it in params.lightStorage, decoded (rgb per cell).
     std::vector<glm::vec3> storedLightVolume(const RenderParams& params);
@@ -112,6 +113,9 @@ private:
     void storeLight(Storage storage);
     const cl::Memory& sampledShape() const;
     const cl::Memory& sampledLight() const;
+    /// f(i, cell) for every light cell: i its x-fastest index, cell its index in the volume's
+    /// layout on the device.
+    void forEachLightCell(const std::function<void(std::size_t, std::size_t)>& f) const;
     std::vector<std::uint8_t> readSampled(const cl::Memory& memory, glm::ivec3 dims,
                                           std::size_t bytesPerItem, const std::string& what);
     cl::Buffer allocate(std::size_t bytes, const std::string& what);
@@ -140,6 +144,7 @@ private:
     cl::Buffer lightPacked_;                     ///< half or 8-bit light (buffer path)
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
+    glm::ivec3 lightStrides_{0}; ///< layout of the light volume (LightParams::lightStride)
     std::optional<LightKey> lightKey_;
     std::uint64_t lightVersion_ = 0; ///< sweeps so far
     std::optional<StoredKey> lightStored_;

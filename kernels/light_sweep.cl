@@ -11,10 +11,13 @@
 // Slices are planar: a ring slot is four planes (r, g, b and d, the RDRS10 direct factor) of
 // kl_plane_stride floats, the product slice four planes of (m_u + 2) x (m_v + 2) plus padding, u
 // fastest, so a work-item's cells are consecutive floats. The light volume is m.x * m.y * m.z
-// float4 (rgb = L), x fastest. A sweep along y or z has u = x: the gather writes the volume
-// itself (p.ring.z = 1), a run of consecutive cells per work-item. Along x a slice is a plane of
-// cells m.x apart; the gather leaves the volume alone (p.ring.z = 0) and light_flush copies the
-// ring's last slices into it as runs of consecutive x.
+// float4 (rgb = L) in the layout p.lightStride (light_store.clh), chosen by the host to follow
+// the sweep. Where u is the layout's fastest axis the gather writes the volume itself
+// (p.ring.z = 1), a run of consecutive cells per work-item; a single sweep's volume is stored
+// slice after slice (k slowest, then v, then u), so each slice is one contiguous block. Where k is
+// the fastest axis (the x-sweep of an axis blend) a slice is a plane of cells one apart along
+// none of its axes; the gather leaves the volume alone (p.ring.z = 0) and light_flush copies the
+// ring's last slices into it as runs of consecutive k.
 // Where the light grid is the data grid (light scale 1, buffers: p.view.w = 1) a tap point lies in
 // data slice K' with the light cell's own bilinear corners and weights, so tau reads four voxels
 // of that slice (`slices`: the data volume, or along x its y-fastest copy from light_transpose)
@@ -96,8 +99,6 @@ KL_INLINE kl_quads kl_interleave(lanef r, lanef g, lanef b) {
 }
 #endif
 
-// This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Along y or z (u = x)
-// the cells are consecutive float4 of the volume, written as whole vectors.
 // This sweep's share of L at KL_LANES consecutive cells of the volume from dst on (lanes in
 // memory order): (r, g, b) times the weight, added to what is there (p.mix.z) or written with w
 // = 1, as kl_store_light does per cell. The first count lanes only.
@@ -132,11 +133,12 @@ KL_INLINE void kl_store_run(__global float4* dst, const LightParams* p, lanef r,
     }
 }
 
-// This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Along y or z (u = x)
-// the cells are consecutive float4 of the volume, written as whole vectors.
+// This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Where u is the
+// layout's fastest axis the cells are consecutive float4 of the volume, written as whole vectors.
 KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p, int a0, int b,
                                     int k, lanef r, lanef g, lanef bl, int count) {
-    if (p->axisU.x != 1) {
+    const int4 u = p->axisU * p->lightStride;
+    if (u.x + u.y + u.z != 1) {
         for (int j = 0; j < KL_LANES && j < count; ++j)
             kl_store_light(light, p, a0 + j, b, k,
                            (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j)));
@@ -457,7 +459,7 @@ __kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
 
 // Stores the light of slots 0 .. p.ring.y - 1 (slices p.slice.z + i * p.ring.w) for cells
 // a0 .. a0 + KL_LANES - 1 of row b into the volume: each cell's slices are a run of consecutive
-// x. The slot holds S (and d for RDRS10); the stored L is recombined exactly as light_gather does.
+// cells (k is the layout's fastest axis). The slot holds S (and d for RDRS10); the stored L is recombined exactly as light_gather does.
 __kernel void light_flush(__global const float* ring, __global float4* light, LightParams p) {
     const int a0 = get_global_id(0) * KL_LANES, b = get_global_id(1);
     const int mu = p.slice.x;
@@ -466,8 +468,9 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
     const size_t cell = (size_t)b * (size_t)mu + (size_t)a0;
     const size_t ps = kl_plane_stride(&p);
 #if KL_LANES == 16
-    // A full ring (16 slots, one per lane): each cell's 16 slices are one run of x, read across
-    // the slots and written as whole vectors (in x order: reversed when the sweep goes down).
+    // A full ring (16 slots, one per lane): each cell's 16 slices are one run along k, read
+    // across the slots and written as whole vectors (in k order: reversed when the sweep goes
+    // down).
     if (p.ring.y == KL_LANES) {
         const lanei slots = KL_IOTA * (int)(4 * ps);
         const bool down = p.ring.w < 0;

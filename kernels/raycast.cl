@@ -4,7 +4,8 @@
 // code scalar and the lanes are the vectorization). Each lane keeps its own sample index: a lane
 // in an empty brick leaps while the others shade, a finished lane (past its box, or opaque) idles
 // until all are done.
-//   volume: data f (n, x fastest); shape: g volume (n); light: light volume (m, rgba, rgb = L);
+//   volume: data f (n, x fastest); shape: g volume (n); light: light volume (m, rgba, rgb = L;
+//   on buffers in the layout p.lightStride, cells between neighbours along x, y, z);
 //   transfer: table of p.dims.w rgba entries (4 floats each); image: width * height float4, row 0
 //   at the top.
 // Options (each cue is compiled out when its mode does not use it, never multiplied by 1):
@@ -56,9 +57,9 @@ KL_INLINE lanef kl_ray_data(KL_DATA_GRID volume, int3 n, const kl_point* at) {
 KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
     return kl_sample_shape(shape, n, *at, decode.xy);
 }
-KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lanef lz,
-                            float4 decode, lanef* r, lanef* g, lanef* b) {
-    const float3 v = kl_sample_light(light, m, (float3)(lx, ly, lz), decode);
+KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, int3 stride, lanef lx, lanef ly,
+                            lanef lz, float4 decode, lanef* r, lanef* g, lanef* b) {
+    const float3 v = kl_sample_light(light, m, stride, (float3)(lx, ly, lz), decode);
     *r = v.x;
     *g = v.y;
     *b = v.z;
@@ -187,9 +188,33 @@ KL_INLINE lanef kl_ray_data(KL_DATA_GRID volume, int3 n, const kl_point* at) {
 KL_INLINE lanef kl_ray_shape(KL_SHAPE_GRID shape, int3 n, const kl_point* at, float4 decode) {
     return kl_blend_shape(shape, at, 1, 0, decode.y, decode.x);
 }
-KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, lanef lx, lanef ly, lanef lz,
-                            float4 decode, lanef* r, lanef* g, lanef* b) {
-    const kl_corners8 lk = kl_corners_lanes(m, lx, ly, lz);
+// The light volume's corners at the lanes' points: kl_corners_lanes' rule, addressed in the
+// light's layout (cell strides s along x, y, z; p.lightStride): x0 and x1 are the corners' x
+// offsets in cells, the rows their y and z offsets.
+KL_INLINE kl_corners8 kl_light_corners(int3 m, int3 s, lanef lx, lanef ly, lanef lz) {
+    kl_corners8 k;
+    const lanef x = clamp(lx - 0.5f, 0.0f, (float)(m.x - 1));
+    const lanef y = clamp(ly - 0.5f, 0.0f, (float)(m.y - 1));
+    const lanef z = clamp(lz - 0.5f, 0.0f, (float)(m.z - 1));
+    const lanei x0 = min(kl_convert_lanei(floor(x)), max(m.x - 2, 0));
+    const lanei y0 = min(kl_convert_lanei(floor(y)), max(m.y - 2, 0));
+    const lanei z0 = min(kl_convert_lanei(floor(z)), max(m.z - 2, 0));
+    const lanei x1 = min(x0 + 1, m.x - 1);
+    const lanei y1 = min(y0 + 1, m.y - 1), z1 = min(z0 + 1, m.z - 1);
+    k.wx = x - kl_convert_lanef(x0);
+    k.wy = y - kl_convert_lanef(y0);
+    k.wz = z - kl_convert_lanef(z0);
+    k.x0 = x0 * s.x;
+    k.x1 = x1 * s.x;
+    k.r00 = z0 * s.z + y0 * s.y;
+    k.r10 = z0 * s.z + y1 * s.y;
+    k.r01 = z1 * s.z + y0 * s.y;
+    k.r11 = z1 * s.z + y1 * s.y;
+    return k;
+}
+KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, int3 stride, lanef lx, lanef ly,
+                            lanef lz, float4 decode, lanef* r, lanef* g, lanef* b) {
+    const kl_corners8 lk = kl_light_corners(m, stride, lx, ly, lz);
     *r = kl_blend_light(light, &lk, 4, 0, decode.x, 0.0f);
     *g = kl_blend_light(light, &lk, 4, 1, decode.y, 0.0f);
     *b = kl_blend_light(light, &lk, 4, 2, decode.z, 0.0f);
@@ -466,9 +491,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_CUE_GI
                 {
                     lanef lr, lg, lb;
-                    kl_ray_light(light, p.lightDims.xyz, ux * p.lightCellScale.x,
-                                 uy * p.lightCellScale.y, uz * p.lightCellScale.z, p.lightDecode,
-                                 &lr, &lg, &lb);
+                    kl_ray_light(light, p.lightDims.xyz, p.lightStride.xyz,
+                                 ux * p.lightCellScale.x, uy * p.lightCellScale.y,
+                                 uz * p.lightCellScale.z, p.lightDecode, &lr, &lg, &lb);
                     cr *= phase * lr;
                     cg *= phase * lg;
                     cb *= phase * lb;

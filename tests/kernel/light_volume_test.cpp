@@ -191,30 +191,61 @@ TEST_CASE("transposing volume and light transposes the light volume", "[light]")
 }
 
 TEST_CASE("a sweep along x through the slice ring equals the transposed sweep along y", "[light]") {
-    // Along x the gather keeps slices in a ring of kRingSlots and light_flush writes them; along
-    // y the gather writes the volume. 37 slices: two full rings and a partial one.
+    // A single sweep stores the light in its own order (k slowest), so along x the gather
+    // writes the volume as it does along y. In an axis blend the layout is x fastest: the sweep
+    // along x keeps slices in a ring of kRingSlots and light_flush writes them. 37 slices: two
+    // full rings and a partial one.
     REQUIRE(LightPropagationKernels::kRingSlots == 16);
     const Volume v = test::blobVolume({37, 9, 6}, {1, 1, 1}, 8);
     const Volume t =
         volumeFrom({9, 37, 6}, {1, 1, 1}, [&](int x, int y, int z) { return v.at(y, x, z); });
     const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.7);
     Renderer a(test::testContext(), v, tf), b(test::testContext(), t, tf);
-    for (Mode mode : {Mode::GI, Mode::RDRS10})
-        for (glm::dvec3 dir : {glm::dvec3(0.9, 0.3, -0.2), glm::dvec3(-1, -0.2, 0.4)}) {
-            const auto La = a.lightVolume(lightParams(dir, 1.0, 1.0, 0.5, mode));
-            const auto Lb = b.lightVolume(lightParams({dir.y, dir.x, dir.z}, 1.0, 1.0, 0.5, mode));
-            CHECK(a.context().enqueues("light_flush") > 0);
-            double worst = 0.0;
-            for (int z = 0; z < 6; ++z)
-                for (int y = 0; y < 9; ++y)
-                    for (int x = 0; x < 37; ++x)
-                        for (int ch = 0; ch < 3; ++ch)
-                            worst = std::max(
-                                worst, double(std::abs(La[cellIndex({37, 9, 6}, x, y, z)][ch] -
-                                                       Lb[cellIndex({9, 37, 6}, y, x, z)][ch])));
-            INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z);
-            CHECK(worst <= 1e-5);
-        }
+    for (bool blend : {false, true})
+        for (Mode mode : {Mode::GI, Mode::RDRS10})
+            for (glm::dvec3 dir : {glm::dvec3(0.9, 0.3, -0.2), glm::dvec3(-1, -0.2, 0.4),
+                                   glm::dvec3(0.9, 0.8, -0.2)}) {
+                RenderParams pa = lightParams(dir, 1.0, 1.0, 0.5, mode);
+                RenderParams pb = lightParams({dir.y, dir.x, dir.z}, 1.0, 1.0, 0.5, mode);
+                pa.light.axisBlend = pb.light.axisBlend = blend;
+                const std::uint64_t flushes = a.context().enqueues("light_flush");
+                const auto La = a.lightVolume(pa);
+                const auto Lb = b.lightVolume(pb);
+                const bool blended = blend && dir.y == 0.8; // sweeps along x and y
+                CHECK((a.context().enqueues("light_flush") > flushes) == blended);
+                double worst = 0.0;
+                for (int z = 0; z < 6; ++z)
+                    for (int y = 0; y < 9; ++y)
+                        for (int x = 0; x < 37; ++x)
+                            for (int ch = 0; ch < 3; ++ch)
+                                worst = std::max(
+                                    worst,
+                                    double(std::abs(La[cellIndex({37, 9, 6}, x, y, z)][ch] -
+                                                    Lb[cellIndex({9, 37, 6}, y, x, z)][ch])));
+                INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z
+                                    << " blend " << blend);
+                CHECK(worst <= 1e-5);
+            }
+}
+
+TEST_CASE("the light layout follows the sweep", "[light]") {
+    // A single sweep: k slowest, then v, then u (each slice one contiguous block). A blend: x
+    // fastest, the first sweep along y or z slowest.
+    const glm::ivec3 n{6, 5, 4};
+    auto strides = [&](glm::dvec3 dir, bool blend) {
+        LightVolumeParams lp;
+        lp.scale = 1.0;
+        lp.axisBlend = blend;
+        return sweepStrides(planSweeps(n, {1, 1, 1}, {dir}, lp, 16));
+    };
+    CHECK(strides({1, 0.1, 0.2}, false) == glm::ivec3(5 * 4, 1, 5));
+    CHECK(strides({0.1, -1, 0.2}, false) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({0.1, 0.2, 1}, false) == glm::ivec3(1, 6, 6 * 5));
+    CHECK(strides({1, 0.95, 0.1}, true) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({0.1, 0.95, 1}, true) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({1, 0.95, 0.9}, true) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({1, 0.1, 0.95}, true) == glm::ivec3(1, 6, 6 * 5));
+    CHECK(xFastestStrides(n) == glm::ivec3(1, 6, 30));
 }
 
 TEST_CASE("at a direction exactly between two axes both sweep axes nearly agree", "[light]") {
