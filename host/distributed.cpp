@@ -546,7 +546,7 @@ private:
             if (plan.axisK == 0) {
                 if (!transposed) {
                     transposed = allocate(cells * sizeof(float), "its y-fastest data copy");
-                    kernels.transpose(data_, m, *transposed);
+                    kernels.transpose(data_, m, *transposed, 1);
                 }
                 slices = &*transposed;
             }

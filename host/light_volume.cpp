@@ -103,8 +103,14 @@ glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans) {
         order[0] = plans[0].axisK;
         order[1] = plans[0].axisV;
         order[2] = plans[0].axisU;
+    } else if (plans.size() == 2) {
+        // The axis neither sweeps along fastest (u of both), the first sweep's axis slowest.
+        order[0] = plans[0].axisK;
+        order[1] = plans[1].axisK;
+        order[2] = 3 - order[0] - order[1];
     } else {
-        // The sweeps along y and z have u = x; the first of them writes whole slices.
+        // One sweep runs along the fastest axis whatever the layout: x (through the ring); the
+        // sweeps along y and z have u = x, the first of them writes whole slices.
         order[2] = 0;
         order[0] = plans[0].axisK != 0 ? plans[0].axisK : plans[1].axisK;
         order[1] = 3 - order[0];
@@ -116,9 +122,26 @@ glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans) {
     return s;
 }
 
+void swapLateralAxes(SweepPlan& plan) {
+    LightParams& p = plan.params;
+    std::swap(plan.axisU, plan.axisV);
+    std::swap(p.axisU, p.axisV);
+    std::swap(p.slice.s[0], p.slice.s[1]);
+    std::swap(plan.offset.x, plan.offset.y);
+    std::swap(p.offset.s[0], p.offset.s[1]);
+    for (int tv = 0; tv < 3; ++tv) // weights[t_v + 1].s[t_u + 1]: transposed
+        for (int tu = tv + 1; tu < 3; ++tu)
+            std::swap(p.weights[tv].s[tu], p.weights[tu].s[tv]);
+}
+
 void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 s) {
-    for (SweepPlan& plan : plans)
+    for (SweepPlan& plan : plans) {
         plan.params.lightStride = {{s.x, s.y, s.z, 0}};
+        // u along the layout's fastest axis where that is a lateral axis: the gather then writes
+        // rows of consecutive cells.
+        if (s[plan.axisU] != 1 && s[plan.axisV] == 1)
+            swapLateralAxes(plan);
+    }
 }
 
 glm::dvec3 axisBlendWeights(glm::dvec3 w) {
@@ -191,16 +214,31 @@ LightPropagationKernels::LightPropagationKernels(ClContext& ctx, bool rdrs10, bo
     transpose_ = ctx.programs().kernel(file, "light_transpose", options);
 }
 
+glm::ivec3 dataSliceStrides(int fast, glm::ivec3 n) {
+    if (fast == 1)
+        return {n.y * n.z, 1, n.y}; // y fastest, then z, then x
+    if (fast == 2)
+        return {n.z, n.x * n.z, 1}; // z fastest, then x, then y
+    return {1, n.x, n.x * n.y};
+}
+
 void LightPropagationKernels::transpose(const cl::Buffer& data, glm::ivec3 dims,
-                                        const cl::Buffer& out) {
+                                        const cl::Buffer& out, int fast) {
+    KEYLIGHT_CHECK(fast == 1 || fast == 2, "light_transpose: y or z fastest");
+    const glm::ivec3 st = dataSliceStrides(fast, dims);
+    const int a = fast == 1 ? 2 : 0, b = fast == 1 ? 0 : 1; // the other axes, slower first
     const cl_int4 d{{dims.x, dims.y, dims.z, 0}};
+    const cl_int4 s{{st.x, st.y, st.z, 0}};
+    const cl_int4 axes{{fast, a, b, 0}};
     withClErrors("light_transpose arguments", [&] {
         transpose_.setArg(0, data);
         transpose_.setArg(1, out);
         transpose_.setArg(2, d);
+        transpose_.setArg(3, s);
+        transpose_.setArg(4, axes);
     });
     ctx_.enqueue("light_transpose", transpose_,
-                 cl::NDRange((dims.y + lanes_ - 1) / lanes_, dims.z, dims.x), cl::NullRange);
+                 cl::NDRange((dims[fast] + lanes_ - 1) / lanes_, dims[a], dims[b]), cl::NullRange);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
@@ -217,14 +255,10 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     if (slices) {
         if (plan.lightDims != n)
             throw Error("light_sweep: data slices need the light grid to be the data grid");
-        // Floats per data slice along k and per row along v, in the layout the taps read.
-        const cl_int nx = n.x, ny = n.y, nz = n.z;
-        if (plan.axisK == 2)
-            p.view = {{nx * ny, nx, 0, 1}};
-        else if (plan.axisK == 1)
-            p.view = {{nx, nx * ny, 0, 1}};
-        else
-            p.view = {{ny * nz, ny, 0, 1}}; // transpose(): y fastest, then z, then x
+        // Floats per data slice along k and per row along v, in the layout the taps read: the
+        // data itself (u = x) or its copy with u fastest (transpose()).
+        const glm::ivec3 st = dataSliceStrides(plan.axisU, n);
+        p.view = {{st[plan.axisK], st[plan.axisV], 0, 1}};
     }
     const cl::Buffer& sliceData = slices ? *slices : transfer; // unread when p.view.w == 0
     // Where u is the layout's fastest axis a slice's rows are contiguous runs: the gather writes

@@ -41,11 +41,22 @@ glm::ivec3 xFastestStrides(glm::ivec3 m);
 
 /// The layout that follows the sweeps (buffer devices; kernels/light_sweep.cl): for a single
 /// sweep the sweep's own order, k slowest, then v, then u, so that every slice is one contiguous
-/// block of the volume; for an axis blend u of the sweeps along y and z (x) fastest, the first
-/// of them slowest, and the sweep along x, if any, stores through the ring as runs of x.
+/// block of the volume; for a blend of two sweeps the third axis fastest (both sweeps' u), the
+/// first sweep's axis slowest; for three sweeps x fastest, the first sweep along y or z slowest,
+/// and the sweep along x stores through the ring as runs of x.
 glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans);
 
-/// Puts strides (a permutation layout of plans' light grid) into every plan's params.
+/// Voxel strides along x, y, z of the data slices a sweep with u = fast reads at light scale 1:
+/// the data itself (x fastest) for fast 0, else its transpose() with y (1: y, z, x) or z (2: z,
+/// x, y) fastest.
+glm::ivec3 dataSliceStrides(int fast, glm::ivec3 n);
+
+/// Exchanges a plan's lateral axes u and v (with the slice sizes, offsets and tap weights): the
+/// same sweep, its slices walked with v fastest.
+void swapLateralAxes(SweepPlan& plan);
+
+/// Puts strides (a permutation layout of plans' light grid) into every plan's params and makes
+/// u the layout's fastest axis where that is one of a plan's lateral axes.
 void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 strides);
 
 /// Axis-blending weights W_i for an index-space light direction (zero where an axis is not swept).
@@ -111,9 +122,9 @@ public:
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
                const cl::Buffer& product, const cl::Buffer& light,
                const SweepBoundary& boundary = {});
-    /// The data buffer with y fastest, then z, then x (`out`: the same number of floats), which
-    /// sweeps along x read at light scale 1.
-    void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out);
+    /// The data buffer in the layout dataSliceStrides(fast) (`out`: the same number of values),
+    /// fast 1 (y) or 2 (z): the taps of sweeps whose u is that axis read it at light scale 1.
+    void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out, int fast);
 
 private:
     ClContext& ctx_;

@@ -235,8 +235,9 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
     // On buffers the light volume's layout follows the sweeps, so that they write whole slices
     // (kernels/light_sweep.cl); images are x fastest.
-    const glm::ivec3 strides =
-        ctx_->usesImages() ? xFastestStrides(plans.front().lightDims) : sweepStrides(plans);
+    const glm::ivec3 strides = ctx_->usesImages() || !sweepLayout_
+                                   ? xFastestStrides(plans.front().lightDims)
+                                   : sweepStrides(plans);
     setLightStrides(plans, strides);
     if (plans.front().lightDims != lightDims_ || !lightBuffer_() || !ringBuffer_()) {
         const glm::ivec3 m = plans.front().lightDims;
@@ -255,21 +256,25 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
-    // Light scale 1 on buffers: the taps read the data slice by slice, along x from a y-fastest
-    // copy made once per volume (kernels/light_sweep.cl).
+    // Light scale 1 on buffers: the taps read the data slice by slice, rows along u: the data
+    // itself for u = x, else a copy with u fastest (kernels/light_sweep.cl), one at a time, made
+    // when a sweep first needs it and kept until another u needs the other one.
     const bool sliced = !ctx_->usesImages() && lightDims_ == dims_;
     // Axis blending: the first sweep writes its share of L, the others add theirs.
     const ProgressStage stage("light sweep");
     for (std::size_t i = 0; i < plans.size(); ++i) {
         const cl::Buffer* slices = nullptr;
-        if (sliced && plans[i].axisK != 0) {
+        const int u = plans[i].axisU;
+        if (sliced && u == 0) {
             slices = &volumeBuffer_;
         } else if (sliced) {
-            if (!transposedBuffer_) {
-                transposedBuffer_ =
-                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
-                             "the data volume's y-fastest copy (light sweeps along x)");
-                kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_);
+            if (!transposedBuffer_ || transposedAxis_ != u) {
+                transposedBuffer_.reset();
+                transposedBuffer_ = allocate(
+                    std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
+                    std::string("the data volume's ") + "xyz"[u] + "-fastest copy (light scale 1)");
+                kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_, u);
+                transposedAxis_ = u;
             }
             slices = &*transposedBuffer_;
         }

@@ -50,6 +50,13 @@ public:
             lightKey_.reset();
         lightLanes_ = enabled;
     }
+    /// On buffer devices the light volume's layout follows the sweeps (on by default;
+    /// host/light_volume.h sweepStrides). Off: x fastest, as on images, for comparisons.
+    void setSweepLayout(bool enabled) {
+        if (enabled != sweepLayout_)
+            lightKey_.reset();
+        sweepLayout_ = enabled;
+    }
     /// The lane-packed ray cast on buffer devices (on by default; kernels/raycast.cl with
     /// KL_LANES 8). Off: one ray per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
@@ -140,8 +147,9 @@ private:
     cl::Buffer shapePacked_;             ///< half or 8-bit g (buffer path)
     cl::Image3D shapeImage_;
     cl::Buffer lightBuffer_, ringBuffer_, productBuffer_; ///< float light (the sweep)
-    std::optional<cl::Buffer> transposedBuffer_; ///< data, y fastest (scale-1 sweeps along x)
-    cl::Buffer lightPacked_;                     ///< half or 8-bit light (buffer path)
+    std::optional<cl::Buffer> transposedBuffer_;          ///< data, y or z fastest (scale-1 slices)
+    int transposedAxis_ = 0;                              ///< its fastest axis (1 y, 2 z)
+    cl::Buffer lightPacked_;                              ///< half or 8-bit light (buffer path)
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
     glm::ivec3 lightStrides_{0}; ///< layout of the light volume (LightParams::lightStride)
@@ -166,7 +174,7 @@ private:
     void ensureSegments();
     bool skipEmpty_ = true;
     bool keepFloat_ = true;
-    bool lightLanes_ = true, rayLanes_ = true;
+    bool lightLanes_ = true, rayLanes_ = true, sweepLayout_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
 };
 

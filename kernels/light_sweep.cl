@@ -20,7 +20,7 @@
 // ring's last slices into it as runs of consecutive k.
 // Where the light grid is the data grid (light scale 1, buffers: p.view.w = 1) a tap point lies in
 // data slice K' with the light cell's own bilinear corners and weights, so tau reads four voxels
-// of that slice (`slices`: the data volume, or along x its y-fastest copy from light_transpose)
+// of that slice (`slices`: the data volume, or its copy with u fastest from light_transpose)
 // instead of the general trilinear sample. Taps whose scalar lies where the transfer function is
 // transparent at both ends of its table interval (p.clear) skip the table and the transcendentals:
 // their tau is exactly 1. Options: KL_RDRS10 keeps the direct term (M15); KL_USE_IMAGES samples the
@@ -509,16 +509,25 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
         }
 }
 
-// The data volume with y fastest, then z, then x (out[(x * nz + z) * ny + y]), so that a slice of
-// a sweep along x (u = y, v = z) is a plane of rows of consecutive floats (light scale 1). One
-// work-item per (y, z) column, KL_LANES values of y at a time.
-__kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims) {
-    const int y0 = get_global_id(0) * KL_LANES, z = get_global_id(1), x = get_global_id(2);
-    const int nx = dims.x, ny = dims.y, nz = dims.z;
-    if (y0 >= ny || z >= nz || x >= nx)
+// The data volume in another layout (host dataSliceStrides): out[x * s.x + y * s.y + z * s.z]
+// with axis axes.x fastest (s = 1 there), so that the slices of sweeps whose u is that axis are
+// planes of rows of consecutive values (light scale 1). One work-item per run along axes.x at
+// (axes.y, axes.z) = (gid 1, gid 2), KL_LANES values of it at a time.
+__kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims, int4 s,
+                              int4 axes) {
+    int c[3];
+    const int f0 = get_global_id(0) * KL_LANES;
+    c[axes.y] = get_global_id(1);
+    c[axes.z] = get_global_id(2);
+    const int n[3] = {dims.x, dims.y, dims.z};
+    if (f0 >= n[axes.x] || c[axes.y] >= n[axes.y] || c[axes.z] >= n[axes.z])
         return;
-    __global KL_DATA_T* dst = out + ((size_t)x * (size_t)nz + (size_t)z) * (size_t)ny + (size_t)y0;
-    KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + x;
-    for (int j = 0; j < KL_LANES && y0 + j < ny; ++j)
-        dst[j] = src[(size_t)j * (size_t)nx];
+    c[axes.x] = f0;
+    __global KL_DATA_T* dst =
+        out + (size_t)c[0] * (size_t)s.x + (size_t)c[1] * (size_t)s.y + (size_t)c[2] * (size_t)s.z;
+    KL_DATA_BUFFER src =
+        data + ((size_t)c[2] * (size_t)dims.y + (size_t)c[1]) * (size_t)dims.x + (size_t)c[0];
+    const size_t step = axes.x == 0 ? 1 : axes.x == 1 ? (size_t)dims.x : (size_t)dims.x * dims.y;
+    for (int j = 0; j < KL_LANES && f0 + j < n[axes.x]; ++j)
+        dst[j] = src[(size_t)j * step];
 }

@@ -192,9 +192,9 @@ TEST_CASE("transposing volume and light transposes the light volume", "[light]")
 
 TEST_CASE("a sweep along x through the slice ring equals the transposed sweep along y", "[light]") {
     // A single sweep stores the light in its own order (k slowest), so along x the gather
-    // writes the volume as it does along y. In an axis blend the layout is x fastest: the sweep
-    // along x keeps slices in a ring of kRingSlots and light_flush writes them. 37 slices: two
-    // full rings and a partial one.
+    // writes the volume as it does along y. In a blend of three sweeps the layout is x fastest:
+    // the sweep along x keeps slices in a ring of kRingSlots and light_flush writes them. 37
+    // slices: two full rings and a partial one.
     REQUIRE(LightPropagationKernels::kRingSlots == 16);
     const Volume v = test::blobVolume({37, 9, 6}, {1, 1, 1}, 8);
     const Volume t =
@@ -204,14 +204,14 @@ TEST_CASE("a sweep along x through the slice ring equals the transposed sweep al
     for (bool blend : {false, true})
         for (Mode mode : {Mode::GI, Mode::RDRS10})
             for (glm::dvec3 dir : {glm::dvec3(0.9, 0.3, -0.2), glm::dvec3(-1, -0.2, 0.4),
-                                   glm::dvec3(0.9, 0.8, -0.2)}) {
+                                   glm::dvec3(0.9, 0.8, -0.75)}) {
                 RenderParams pa = lightParams(dir, 1.0, 1.0, 0.5, mode);
                 RenderParams pb = lightParams({dir.y, dir.x, dir.z}, 1.0, 1.0, 0.5, mode);
                 pa.light.axisBlend = pb.light.axisBlend = blend;
                 const std::uint64_t flushes = a.context().enqueues("light_flush");
                 const auto La = a.lightVolume(pa);
                 const auto Lb = b.lightVolume(pb);
-                const bool blended = blend && dir.y == 0.8; // sweeps along x and y
+                const bool blended = blend && dir.y == 0.8; // sweeps along x, y and z
                 CHECK((a.context().enqueues("light_flush") > flushes) == blended);
                 double worst = 0.0;
                 for (int z = 0; z < 6; ++z)
@@ -241,10 +241,10 @@ TEST_CASE("the light layout follows the sweep", "[light]") {
     CHECK(strides({1, 0.1, 0.2}, false) == glm::ivec3(5 * 4, 1, 5));
     CHECK(strides({0.1, -1, 0.2}, false) == glm::ivec3(1, 6 * 4, 6));
     CHECK(strides({0.1, 0.2, 1}, false) == glm::ivec3(1, 6, 6 * 5));
-    CHECK(strides({1, 0.95, 0.1}, true) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({1, 0.95, 0.1}, true) == glm::ivec3(4 * 5, 4, 1));
     CHECK(strides({0.1, 0.95, 1}, true) == glm::ivec3(1, 6 * 4, 6));
     CHECK(strides({1, 0.95, 0.9}, true) == glm::ivec3(1, 6 * 4, 6));
-    CHECK(strides({1, 0.1, 0.95}, true) == glm::ivec3(1, 6, 6 * 5));
+    CHECK(strides({1, 0.1, 0.95}, true) == glm::ivec3(5 * 4, 1, 5));
     CHECK(xFastestStrides(n) == glm::ivec3(1, 6, 30));
 }
 
@@ -308,4 +308,41 @@ TEST_CASE("the lane-packed sweep equals the one-cell sweep", "[light][lanes]") {
                 }
     }
     CHECK(compared == 32);
+}
+
+TEST_CASE("the light in the sweep's layout equals the light stored x fastest", "[light]") {
+    // The layout (sweepStrides, u turned to its fastest axis, the data copies with u fastest)
+    // changes where the sweep writes and the ray cast reads, never the numbers: light and image
+    // against the x-fastest layout, for single sweeps along each axis, blends of two (each pair)
+    // and three, scales 1 and 1/2, GI+L+O and RDRS10.
+    const Volume v = test::blobVolume({19, 14, 11}, {1, 0.9, 1.2}, 5);
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
+    Renderer follow(test::testContext(), v, tf), fixed(test::testContext(), v, tf);
+    if (follow.context().usesImages())
+        test::skipTest("image sampling: the light is x fastest on images");
+    fixed.setSweepLayout(false);
+    for (Mode mode : {Mode::GI_L_O, Mode::RDRS10})
+        for (double scale : {1.0, 0.5})
+            for (glm::dvec3 dir :
+                 {glm::dvec3(-1, 0.2, 0.1), glm::dvec3(0.2, 1, -0.3), glm::dvec3(0.1, -0.3, 1),
+                  glm::dvec3(1, -0.9, 0.2), glm::dvec3(-0.95, 0.1, 1), glm::dvec3(0.1, 1, 0.9),
+                  glm::dvec3(-1, -1, -1)}) {
+                RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                p.light.axisBlend = true;
+                p.width = p.height = 24;
+                const auto a = follow.lightVolume(p);
+                const auto b = fixed.lightVolume(p);
+                double worst = 0.0;
+                for (std::size_t i = 0; i < a.size(); ++i)
+                    for (int ch = 0; ch < 3; ++ch)
+                        worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+                const Image ia = follow.render(p), ib = fixed.render(p);
+                double image = 0.0;
+                for (std::size_t i = 0; i < ia.rgb.size(); ++i)
+                    image = std::max(image, double(std::abs(ia.rgb[i] - ib.rgb[i])));
+                INFO(modeName(mode) << " scale " << scale << " direction " << dir.x << "," << dir.y
+                                    << "," << dir.z);
+                CHECK(worst <= 1e-6);
+                CHECK(image <= 1e-5);
+            }
 }
