@@ -109,11 +109,10 @@ glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans) {
         order[1] = plans[1].axisK;
         order[2] = 3 - order[0] - order[1];
     } else {
-        // One sweep runs along the fastest axis whatever the layout: x (through the ring); the
-        // sweeps along y and z have u = x, the first of them writes whole slices.
-        order[2] = 0;
-        order[0] = plans[0].axisK != 0 ? plans[0].axisK : plans[1].axisK;
-        order[1] = 3 - order[0];
+        // One sweep runs along the fastest axis whatever the layout: x (through the ring, whose
+        // flush walks u = y fastest, so y is the middle axis); the sweeps along y and z have
+        // u = x. That is x fastest.
+        return xFastestStrides(m);
     }
     glm::ivec3 s(0);
     s[order[2]] = 1;

@@ -42,8 +42,8 @@ glm::ivec3 xFastestStrides(glm::ivec3 m);
 /// The layout that follows the sweeps (buffer devices; kernels/light_sweep.cl): for a single
 /// sweep the sweep's own order, k slowest, then v, then u, so that every slice is one contiguous
 /// block of the volume; for a blend of two sweeps the third axis fastest (both sweeps' u), the
-/// first sweep's axis slowest; for three sweeps x fastest, the first sweep along y or z slowest,
-/// and the sweep along x stores through the ring as runs of x.
+/// first sweep's axis slowest; for three sweeps x fastest (xFastestStrides), the sweep along x
+/// storing through the ring as runs of x.
 glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans);
 
 /// Voxel strides along x, y, z of the data slices a sweep with u = fast reads at light scale 1:

@@ -243,7 +243,7 @@ TEST_CASE("the light layout follows the sweep", "[light]") {
     CHECK(strides({0.1, 0.2, 1}, false) == glm::ivec3(1, 6, 6 * 5));
     CHECK(strides({1, 0.95, 0.1}, true) == glm::ivec3(4 * 5, 4, 1));
     CHECK(strides({0.1, 0.95, 1}, true) == glm::ivec3(1, 6 * 4, 6));
-    CHECK(strides({1, 0.95, 0.9}, true) == glm::ivec3(1, 6 * 4, 6));
+    CHECK(strides({1, 0.95, 0.9}, true) == glm::ivec3(1, 6, 6 * 5));
     CHECK(strides({1, 0.1, 0.95}, true) == glm::ivec3(5 * 4, 1, 5));
     CHECK(xFastestStrides(n) == glm::ivec3(1, 6, 30));
 }
