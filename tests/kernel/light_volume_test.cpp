@@ -229,8 +229,8 @@ TEST_CASE("a sweep along x through the slice ring equals the transposed sweep al
 }
 
 TEST_CASE("the light layout follows the sweep", "[light]") {
-    // A single sweep: k slowest, then v, then u (each slice one contiguous block). A blend: x
-    // fastest, the first sweep along y or z slowest.
+    // A single sweep: k slowest, then v, then u (each slice one contiguous block). Two sweeps:
+    // the third axis fastest, the first sweep's axis slowest. Three: x fastest, z slowest.
     const glm::ivec3 n{6, 5, 4};
     auto strides = [&](glm::dvec3 dir, bool blend) {
         LightVolumeParams lp;
