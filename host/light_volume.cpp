@@ -86,10 +86,64 @@ SweepPlan planAlong(const SweepFrame& f, int k, glm::ivec3 dataDims, glm::dvec3 
     p.offset = {
         {float(plan.offset.x), float(plan.offset.y), float(plan.pathRatio), float(lp.chroma)}};
     p.mix = {{float(lp.rdrsBeta), 1.0f, 0.0f, 0.0f}};
+    const glm::ivec3 s = xFastestStrides(plan.lightDims);
+    p.lightStride = {{s.x, s.y, s.z, 0}};
     return plan;
 }
 
 } // namespace
+
+glm::ivec3 xFastestStrides(glm::ivec3 m) {
+    return {1, m.x, m.x * m.y};
+}
+
+glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans) {
+    KEYLIGHT_CHECK(!plans.empty(), "a light layout for no sweep");
+    const glm::ivec3 m = plans.front().lightDims;
+    int order[3]; // slowest, middle, fastest
+    if (plans.size() == 1) {
+        order[0] = plans[0].axisK;
+        order[1] = plans[0].axisV;
+        order[2] = plans[0].axisU;
+    } else if (plans.size() == 2) {
+        // The axis neither sweeps along fastest (u of both), the first sweep's axis slowest.
+        order[0] = plans[0].axisK;
+        order[1] = plans[1].axisK;
+        order[2] = 3 - order[0] - order[1];
+    } else {
+        // One sweep runs along the fastest axis whatever the layout: x (through the ring, whose
+        // flush walks u = y fastest, so y is the middle axis); the sweeps along y and z have
+        // u = x. That is x fastest.
+        return xFastestStrides(m);
+    }
+    glm::ivec3 s(0);
+    s[order[2]] = 1;
+    s[order[1]] = m[order[2]];
+    s[order[0]] = m[order[2]] * m[order[1]];
+    return s;
+}
+
+void swapLateralAxes(SweepPlan& plan) {
+    LightParams& p = plan.params;
+    std::swap(plan.axisU, plan.axisV);
+    std::swap(p.axisU, p.axisV);
+    std::swap(p.slice.s[0], p.slice.s[1]);
+    std::swap(plan.offset.x, plan.offset.y);
+    std::swap(p.offset.s[0], p.offset.s[1]);
+    for (int tv = 0; tv < 3; ++tv) // weights[t_v + 1].s[t_u + 1]: transposed
+        for (int tu = tv + 1; tu < 3; ++tu)
+            std::swap(p.weights[tv].s[tu], p.weights[tu].s[tv]);
+}
+
+void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 s) {
+    for (SweepPlan& plan : plans) {
+        plan.params.lightStride = {{s.x, s.y, s.z, 0}};
+        // u along the layout's fastest axis where that is a lateral axis: the gather then writes
+        // rows of consecutive cells.
+        if (s[plan.axisU] != 1 && s[plan.axisV] == 1)
+            swapLateralAxes(plan);
+    }
+}
 
 glm::dvec3 axisBlendWeights(glm::dvec3 w) {
     constexpr double rho0 = 0.75; // docs/model.md "Axis blending"
@@ -172,16 +226,31 @@ int LightPropagationKernels::chunkPlanes(int nx, std::size_t dataBytes) {
     return std::min(nx, std::max(8, int(kChunkRowBytes / dataBytes)));
 }
 
+glm::ivec3 dataSliceStrides(int fast, glm::ivec3 n) {
+    if (fast == 1)
+        return {n.y * n.z, 1, n.y}; // y fastest, then z, then x
+    if (fast == 2)
+        return {n.z, n.x * n.z, 1}; // z fastest, then x, then y
+    return {1, n.x, n.x * n.y};
+}
+
 void LightPropagationKernels::transpose(const cl::Buffer& data, glm::ivec3 dims,
-                                        const cl::Buffer& out) {
+                                        const cl::Buffer& out, int fast) {
+    KEYLIGHT_CHECK(fast == 1 || fast == 2, "light_transpose: y or z fastest");
+    const glm::ivec3 st = dataSliceStrides(fast, dims);
+    const int a = fast == 1 ? 2 : 0, b = fast == 1 ? 0 : 1; // the other axes, slower first
     const cl_int4 d{{dims.x, dims.y, dims.z, 0}};
+    const cl_int4 s{{st.x, st.y, st.z, 0}};
+    const cl_int4 axes{{fast, a, b, 0}};
     withClErrors("light_transpose arguments", [&] {
         transpose_.setArg(0, data);
         transpose_.setArg(1, out);
         transpose_.setArg(2, d);
+        transpose_.setArg(3, s);
+        transpose_.setArg(4, axes);
     });
     ctx_.enqueue("light_transpose", transpose_,
-                 cl::NDRange((dims.y + lanes_ - 1) / lanes_, dims.z, dims.x), cl::NullRange);
+                 cl::NDRange((dims[fast] + lanes_ - 1) / lanes_, dims[a], dims[b]), cl::NullRange);
 }
 
 void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
@@ -198,14 +267,10 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     if (slices) {
         if (plan.lightDims != n)
             throw Error("light_sweep: data slices need the light grid to be the data grid");
-        // Floats per data slice along k and per row along v, in the layout the taps read.
-        const cl_int nx = n.x, ny = n.y, nz = n.z;
-        if (plan.axisK == 2)
-            p.view = {{nx * ny, nx, 0, 1}};
-        else if (plan.axisK == 1)
-            p.view = {{nx, nx * ny, 0, 1}};
-        else
-            p.view = {{ny * nz, ny, 0, 1}}; // transpose(): y fastest, then z, then x
+        // Floats per data slice along k and per row along v, in the layout the taps read: the
+        // data itself (u = x) or its copy with u fastest (transpose()).
+        const glm::ivec3 st = dataSliceStrides(plan.axisU, n);
+        p.view = {{st[plan.axisK], st[plan.axisV], 0, 1}};
     }
     // Another light scale on buffers with lanes (CPU devices): every tap of a slice lies between
     // the same two data planes along k, read as planes (kl_scaled_sample, p.view.w = 2): the data
@@ -217,6 +282,10 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     int chunkFirst = -1; // first data plane along x in chunk_ (-1: none yet)
     const int planes = chunkPlanes(nx, dataBytes_);
     if (scaled) {
+        // The planes' rows run along x (along y in the chunk): the light layout is x fastest here
+        // (Renderer::ensureLight follows the sweep only at light scale 1), so u is that axis.
+        KEYLIGHT_CHECK(plan.axisU == (plan.axisK == 0 ? 1 : 0),
+                       "light_sweep: the scaled lane sweep needs u along the planes' rows");
         if (plan.axisK == 2)
             p.view = {{nx * ny, nx, 0, 2}};
         else if (plan.axisK == 1)
@@ -255,9 +324,13 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                                   : !scaled ? static_cast<const cl::Memory&>(transfer) // unread
                                   : plan.axisK == 0 ? static_cast<const cl::Memory&>(chunk_)
                                                     : volume;
-    // Along y or z a slice's cells are contiguous runs of x: the gather writes the volume itself
-    // and two slots suffice. Along x the slices go through all kRingSlots and light_flush.
-    const bool direct = plan.axisK != 0;
+    // Where u is the layout's fastest axis a slice's rows are contiguous runs: the gather writes
+    // the volume itself and two slots suffice. Else the slices go through all kRingSlots and
+    // light_flush writes runs along k, which must then be the fastest axis.
+    const cl_int4 stride = p.lightStride;
+    const bool direct = stride.s[plan.axisU] == 1;
+    if (!direct && stride.s[plan.axisK] != 1)
+        throw Error("light_sweep: the light layout has neither u nor k fastest");
     const int slots = direct ? 2 : kRingSlots;
     p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];

@@ -35,6 +35,30 @@ SweepPlan planSweep(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& lig
 std::vector<SweepPlan> planSweeps(glm::ivec3 dataDims, glm::dvec3 spacing, const KeyLight& light,
                                   const LightVolumeParams& params, int transferSize);
 
+/// The light volume's layout as cell strides along x, y, z: x fastest, (1, m.x, m.x * m.y), which
+/// planSweep and planSweeps put in params.lightStride, images and the distributed ranks use.
+glm::ivec3 xFastestStrides(glm::ivec3 m);
+
+/// The layout that follows the sweeps (buffer devices; kernels/light_sweep.cl): for a single
+/// sweep the sweep's own order, k slowest, then v, then u, so that every slice is one contiguous
+/// block of the volume; for a blend of two sweeps the third axis fastest (both sweeps' u), the
+/// first sweep's axis slowest; for three sweeps x fastest (xFastestStrides), the sweep along x
+/// storing through the ring as runs of x.
+glm::ivec3 sweepStrides(const std::vector<SweepPlan>& plans);
+
+/// Voxel strides along x, y, z of the data slices a sweep with u = fast reads at light scale 1:
+/// the data itself (x fastest) for fast 0, else its transpose() with y (1: y, z, x) or z (2: z,
+/// x, y) fastest.
+glm::ivec3 dataSliceStrides(int fast, glm::ivec3 n);
+
+/// Exchanges a plan's lateral axes u and v (with the slice sizes, offsets and tap weights): the
+/// same sweep, its slices walked with v fastest.
+void swapLateralAxes(SweepPlan& plan);
+
+/// Puts strides (a permutation layout of plans' light grid) into every plan's params and makes
+/// u the layout's fastest axis where that is one of a plan's lateral axes.
+void setLightStrides(std::vector<SweepPlan>& plans, glm::ivec3 strides);
+
 /// Axis-blending weights W_i for an index-space light direction (zero where an axis is not swept).
 glm::dvec3 axisBlendWeights(glm::dvec3 indexDirection);
 
@@ -85,22 +109,23 @@ public:
                                                std::size_t(m.y + 2) * std::size_t(m.z + 2)});
         return (maxSlice + kSlicePadding) * 4 * sizeof(float);
     }
-    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4). ring: kRingSlots*(m_u*m_v +
-    /// kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) + kSlicePadding float4.
-    /// occupancy: one byte per brick (empty-space skipping), bricks its size. accumulate: add
-    /// plan.weight times this sweep's light to `light` instead of overwriting it. slices: where
-    /// the light grid is the data grid (scale 1) on buffers, the data the taps read slice by
-    /// slice: the data buffer along y or z, its transpose() along x; null: the general sampling
-    /// of `volume` (with lanes at another light scale: `volume`'s planes, along x through a chunk
-    /// of them with y fastest, the same numbers). clear: clearEnds() of the transfer table.
+    /// Runs the whole sweep into `light` (m.x*m.y*m.z float4 in the layout
+    /// plan.params.lightStride: where u is not its fastest axis, k must be). ring:
+    /// kRingSlots*(m_u*m_v + kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) +
+    /// kSlicePadding float4. occupancy: one byte per brick (empty-space skipping), bricks its size.
+    /// accumulate: add plan.weight times this sweep's light to `light` instead of overwriting it.
+    /// slices: where the light grid is the data grid (scale 1) on buffers, the data the taps read
+    /// slice by slice: the data buffer along y or z, its transpose() along x; null: the general
+    /// sampling of `volume` (with lanes at another light scale: `volume`'s planes, along x through
+    /// a chunk of them with y fastest, the same numbers). clear: clearEnds() of the transfer table.
     void sweep(const SweepPlan& plan, bool accumulate, const cl::Memory& volume,
                const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
                const cl::Buffer& product, const cl::Buffer& light,
                const SweepBoundary& boundary = {});
-    /// The data buffer with y fastest, then z, then x (`out`: the same number of floats), which
-    /// sweeps along x read at light scale 1.
-    void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out);
+    /// The data buffer in the layout dataSliceStrides(fast) (`out`: the same number of values),
+    /// fast 1 (y) or 2 (z): the taps of sweeps whose u is that axis read it at light scale 1.
+    void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out, int fast);
 
     /// A sweep along x at a light scale other than 1 with lanes reads its taps from a chunk of
     /// this many data planes along x, y fastest (kernels/light_sweep.cl's

@@ -264,8 +264,15 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     KeyLight boxLight = params.keyLight;
     if (const auto unit = unitDirection(params.keyLight.direction))
         boxLight.direction = glm::transpose(orientation_) * *unit;
-    const std::vector<SweepPlan> plans =
+    std::vector<SweepPlan> plans =
         planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
+    // On buffers at light scale 1 the light volume's layout follows the sweeps, so that they
+    // write whole slices (kernels/light_sweep.cl); images, and other light scales (whose lane
+    // sweep reads data planes with rows along x, kl_scaled_sample), are x fastest.
+    const bool follow = sweepLayout_ && !ctx_->usesImages() && plans.front().lightDims == dims_;
+    const glm::ivec3 strides =
+        follow ? sweepStrides(plans) : xFastestStrides(plans.front().lightDims);
+    setLightStrides(plans, strides);
     if (plans.front().lightDims != lightDims_ || !lightBuffer_() || !ringBuffer_()) {
         const glm::ivec3 m = plans.front().lightDims;
         lightBuffer_ =
@@ -287,21 +294,25 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     const cl::Memory& volume = ctx_->usesImages() ? static_cast<const cl::Memory&>(volumeImage_)
                                                   : static_cast<const cl::Memory&>(volumeBuffer_);
     ctx_->countStep("light_volume");
-    // Light scale 1 on buffers: the taps read the data slice by slice, along x from a y-fastest
-    // copy made once per volume (kernels/light_sweep.cl).
+    // Light scale 1 on buffers: the taps read the data slice by slice, rows along u: the data
+    // itself for u = x, else a copy with u fastest (kernels/light_sweep.cl), one at a time, made
+    // when a sweep first needs it and kept until another u needs the other one.
     const bool sliced = !ctx_->usesImages() && lightDims_ == dims_;
     // Axis blending: the first sweep writes its share of L, the others add theirs.
     const ProgressStage stage("light sweep");
     for (std::size_t i = 0; i < plans.size(); ++i) {
         const cl::Buffer* slices = nullptr;
-        if (sliced && plans[i].axisK != 0) {
+        const int u = plans[i].axisU;
+        if (sliced && u == 0) {
             slices = &volumeBuffer_;
         } else if (sliced) {
-            if (!transposedBuffer_) {
-                transposedBuffer_ =
-                    allocate(std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
-                             "the data volume's y-fastest copy (light sweeps along x)");
-                kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_);
+            if (!transposedBuffer_ || transposedAxis_ != u) {
+                transposedBuffer_.reset();
+                transposedBuffer_ = allocate(
+                    std::size_t(dims_.x) * dims_.y * dims_.z * dataFormat_.bytesPerVoxel(),
+                    std::string("the data volume's ") + "xyz"[u] + "-fastest copy (light scale 1)");
+                kernels->transpose(volumeBuffer_, dims_, *transposedBuffer_, u);
+                transposedAxis_ = u;
             }
             slices = &*transposedBuffer_;
         }
@@ -314,6 +325,7 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         }
     }
     lightKey_ = key;
+    lightStrides_ = strides;
     ++lightVersion_;
     if (!keepFloat_) // the scratch goes; storeLight releases the float light once packed
         ringBuffer_ = productBuffer_ = cl::Buffer(), transposedBuffer_.reset();
@@ -391,6 +403,8 @@ Image Renderer::render(const RenderParams& params) {
         ensureShape(params.shapeStorage);
     RaycastParams rp = makeRaycastParams(dims_, spacing_, lightDims(params), kTransferTableSize,
                                          params, orientation_);
+    if (cues.lightVolume)
+        rp.lightStride = {{lightStrides_.x, lightStrides_.y, lightStrides_.z, 0}};
     setStorageDecode(rp, lightKey_ ? lightKey_->intensity : glm::dvec3(0.0),
                      shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
@@ -464,9 +478,20 @@ std::vector<glm::vec3> Renderer::lightVolume(const RenderParams& params) {
     });
     ctx_->finish();
     std::vector<glm::vec3> out(raw.size());
-    for (std::size_t i = 0; i < raw.size(); ++i)
-        out[i] = {raw[i].s[0], raw[i].s[1], raw[i].s[2]};
+    forEachLightCell([&](std::size_t i, std::size_t at) {
+        out[i] = {raw[at].s[0], raw[at].s[1], raw[at].s[2]};
+    });
     return out;
+}
+
+void Renderer::forEachLightCell(const std::function<void(std::size_t, std::size_t)>& f) const {
+    const glm::ivec3 m = lightDims_;
+    const glm::ivec3 s = ctx_->usesImages() ? xFastestStrides(m) : lightStrides_;
+    std::size_t i = 0;
+    for (int z = 0; z < m.z; ++z)
+        for (int y = 0; y < m.y; ++y)
+            for (int x = 0; x < m.x; ++x, ++i)
+                f(i, std::size_t(x) * s.x + std::size_t(y) * s.y + std::size_t(z) * s.z);
 }
 
 std::vector<std::uint8_t> Renderer::readSampled(const cl::Memory& memory, glm::ivec3 dims,
@@ -515,9 +540,9 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
     const std::vector<std::uint8_t> raw =
         readSampled(sampledLight(), lightDims_, item, "the stored light volume");
     std::vector<glm::vec3> L(raw.size() / item);
-    for (std::size_t i = 0; i < L.size(); ++i)
+    forEachLightCell([&](std::size_t i, std::size_t cell) {
         for (int c = 0; c < 3; ++c) {
-            const std::uint8_t* at = raw.data() + i * item;
+            const std::uint8_t* at = raw.data() + cell * item;
             if (storage == Storage::Float) {
                 std::memcpy(&L[i][c], at + 4 * c, 4);
             } else if (storage == Storage::Half) {
@@ -528,6 +553,7 @@ std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
                 L[i][c] = decodeLightByte(at[c], float(lightKey_->intensity[c]));
             }
         }
+    });
     return L;
 }
 

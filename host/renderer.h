@@ -50,6 +50,13 @@ public:
             lightKey_.reset();
         lightLanes_ = enabled;
     }
+    /// On buffer devices the light volume's layout follows the sweeps (on by default;
+    /// host/light_volume.h sweepStrides). Off: x fastest, as on images, for comparisons.
+    void setSweepLayout(bool enabled) {
+        if (enabled != sweepLayout_)
+            lightKey_.reset();
+        sweepLayout_ = enabled;
+    }
     /// The lane-packed ray cast on buffer devices (on by default; kernels/raycast.cl with
     /// KL_LANES 8). Off: one ray per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
@@ -70,7 +77,8 @@ public:
     std::vector<float> storedShapeVolume(Storage storage);
     /// The 8-bit g encoding's window: the g volume's own [min, max] (computes g if needed).
     ByteWindow shapeWindow();
-    /// Light volume for params as computed on the device (rgb per cell, x fastest).
+    /// Light volume for params as computed on the device (rgb per cell, x fastest, whatever the
+    /// layout on the device).
     std::vector<glm::vec3> lightVolume(const RenderParams& params);
     /// Light volume as the ray cast samples it in params.lightStorage, decoded (rgb per cell).
     std::vector<glm::vec3> storedLightVolume(const RenderParams& params);
@@ -112,6 +120,9 @@ private:
     void storeLight(Storage storage);
     const cl::Memory& sampledShape() const;
     const cl::Memory& sampledLight() const;
+    /// f(i, cell) for every light cell: i its x-fastest index, cell its index in the volume's
+    /// layout on the device.
+    void forEachLightCell(const std::function<void(std::size_t, std::size_t)>& f) const;
     std::vector<std::uint8_t> readSampled(const cl::Memory& memory, glm::ivec3 dims,
                                           std::size_t bytesPerItem, const std::string& what);
     cl::Buffer allocate(std::size_t bytes, const std::string& what);
@@ -136,10 +147,12 @@ private:
     cl::Buffer shapePacked_;             ///< half or 8-bit g (buffer path)
     cl::Image3D shapeImage_;
     cl::Buffer lightBuffer_, ringBuffer_, productBuffer_; ///< float light (the sweep)
-    std::optional<cl::Buffer> transposedBuffer_; ///< data, y fastest (scale-1 sweeps along x)
-    cl::Buffer lightPacked_;                     ///< half or 8-bit light (buffer path)
+    std::optional<cl::Buffer> transposedBuffer_;          ///< data, y or z fastest (scale-1 slices)
+    int transposedAxis_ = 0;                              ///< its fastest axis (1 y, 2 z)
+    cl::Buffer lightPacked_;                              ///< half or 8-bit light (buffer path)
     cl::Image3D lightImage_;
     glm::ivec3 lightDims_{0};
+    glm::ivec3 lightStrides_{0}; ///< layout of the light volume (LightParams::lightStride)
     std::optional<LightKey> lightKey_;
     std::uint64_t lightVersion_ = 0; ///< sweeps so far
     std::optional<StoredKey> lightStored_;
@@ -168,7 +181,7 @@ private:
     const cl::Buffer& ensureSegments(double lengthRatio);
     bool skipEmpty_ = true;
     bool keepFloat_ = true;
-    bool lightLanes_ = true, rayLanes_ = true;
+    bool lightLanes_ = true, rayLanes_ = true, sweepLayout_ = true;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
     /// The lane shape filter (64-bit plane and row offsets: any volume size) on buffers.
     bool shapeLanes() const { return lightLanes_ && !ctx_->usesImages(); }
