@@ -915,6 +915,16 @@ Placement placement(const glm::dvec3 dirs[3], glm::ivec3 oldDims, glm::dvec3 ori
     return out;
 }
 
+// The header of the whole volume after a placement: v (read with no voxels) given the whole
+// file's sizes in its axes, reordered, and the placement's orientation, spacing and origin.
+void placeHeader(RawVolume& v, const Placement& p, const std::vector<long long>& fileSizes) {
+    for (int i = 0; i < 3; ++i)
+        v.dims[p.to[i]] = int(fileSizes[i]);
+    v.orientation = p.orientation;
+    v.spacing = p.spacing;
+    v.origin = p.origin;
+}
+
 // Applies a placement to v, whose dims are those of a box of the file (the whole file, or a
 // part: one axis cut to a range of it) in the file's axes: its voxels reordered, the placement's
 // orientation, spacing and origin (the whole file's) set.
@@ -1503,12 +1513,8 @@ RawVolume readNrrdImpl(const fs::path& path, const Want& want) {
     RawVolume v =
         finish(path, box, spacing, *type, std::move(bytes), text ? hostIsBigEndian() : big);
     v.space = space;
-    if (want.headerOnly) { // the whole volume's dims, reordered
-        for (int i = 0; i < 3; ++i)
-            v.dims[placed.to[i]] = int(sizes[i]);
-        v.orientation = placed.orientation;
-        v.spacing = placed.spacing;
-        v.origin = placed.origin;
+    if (want.headerOnly) {
+        placeHeader(v, placed, sizes);
         return v;
     }
     place(v, placed);
@@ -1842,13 +1848,9 @@ RawVolume readMetaImageImpl(const fs::path& path, const Want& want) {
         }
     }
     RawVolume v = finish(path, box, spacing, *type, std::move(bytes), bigEndian);
-    v.space = "LPS";       // MetaImage placement is always in LPS (ITK)
-    if (want.headerOnly) { // the whole volume's dims, reordered
-        for (int i = 0; i < 3; ++i)
-            v.dims[placed.to[i]] = int(dims[i]);
-        v.orientation = placed.orientation;
-        v.spacing = placed.spacing;
-        v.origin = placed.origin;
+    v.space = "LPS"; // MetaImage placement is always in LPS (ITK)
+    if (want.headerOnly) {
+        placeHeader(v, placed, dims);
         return v;
     }
     place(v, placed);

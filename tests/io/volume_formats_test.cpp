@@ -8,10 +8,10 @@
 #include "compare/image_diff.h"
 #include "reference/reference_renderer.h"
 #include "tests/io/io_test_util.h"
+#include "tests/support/bzip.h"
 #include "tests/support/deflate.h"
 #include "tests/support/test_support.h"
 
-#include <bzlib.h>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -21,16 +21,6 @@ using namespace keylight::test;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::vector<std::uint8_t> bzipped(const std::vector<std::uint8_t>& in) {
-    std::vector<std::uint8_t> out(in.size() + in.size() / 100 + 700);
-    unsigned size = unsigned(out.size());
-    REQUIRE(BZ2_bzBuffToBuffCompress(reinterpret_cast<char*>(out.data()), &size,
-                                     const_cast<char*>(reinterpret_cast<const char*>(in.data())),
-                                     unsigned(in.size()), 9, 0, 0) == BZ_OK);
-    out.resize(size);
-    return out;
-}
 
 std::vector<std::uint8_t> concat(std::vector<std::uint8_t> a, const std::vector<std::uint8_t>& b) {
     a.insert(a.end(), b.begin(), b.end());

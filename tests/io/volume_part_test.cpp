@@ -6,10 +6,10 @@
 // oblique axes. Every file is generated here.
 #include "common/volume_io.h"
 #include "tests/io/io_test_util.h"
+#include "tests/support/bzip.h"
 #include "tests/support/deflate.h"
 #include "tests/support/test_support.h"
 
-#include <bzlib.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -81,16 +81,6 @@ void checkParts(const fs::path& path) {
         }
     }
     CHECK(checked > 3 * 10);
-}
-
-std::vector<std::uint8_t> bzipped(const std::vector<std::uint8_t>& in) {
-    std::vector<std::uint8_t> out(in.size() + in.size() / 100 + 700);
-    unsigned size = unsigned(out.size());
-    REQUIRE(BZ2_bzBuffToBuffCompress(reinterpret_cast<char*>(out.data()), &size,
-                                     const_cast<char*>(reinterpret_cast<const char*>(in.data())),
-                                     unsigned(in.size()), 9, 0, 0) == BZ_OK);
-    out.resize(size);
-    return out;
 }
 
 std::vector<std::uint8_t> cut(const std::vector<std::uint8_t>& v, std::size_t from,
