@@ -31,6 +31,16 @@ std::size_t cellIndex(glm::ivec3 m, int x, int y, int z) {
     return (std::size_t(z) * m.y + y) * m.x + x;
 }
 
+// The largest |a - b| over the rgb channels of two light volumes of the same grid.
+template <class Light> double maxRgbDifference(const Light& a, const Light& b) {
+    REQUIRE(a.size() == b.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        for (int ch = 0; ch < 3; ++ch)
+            worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+    return worst;
+}
+
 } // namespace
 
 TEST_CASE("an empty volume lets the full key light through", "[light]") {
@@ -294,13 +304,8 @@ TEST_CASE("the lane-packed sweep equals the one-cell sweep", "[light][lanes]") {
                 for (double softness : {1.0, 0.0}) {
                     RenderParams p = lightParams(dir, 1.0, softness, 0.5, mode);
                     p.light.axisBlend = dir.y == 0.9;
-                    const auto a = lanes.lightVolume(p);
-                    const auto b = cells.lightVolume(p);
-                    REQUIRE(a.size() == b.size());
-                    double worst = 0.0;
-                    for (std::size_t i = 0; i < a.size(); ++i)
-                        for (int ch = 0; ch < 3; ++ch)
-                            worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+                    const double worst =
+                        maxRgbDifference(lanes.lightVolume(p), cells.lightVolume(p));
                     INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z
                                         << " softness " << softness << " skip " << skip);
                     CHECK(worst <= 1e-6);
@@ -333,15 +338,12 @@ TEST_CASE("the lane sweep at a coarser light scale equals the one-cell sweep", "
                   glm::dvec3(0.3, 0.2, -1), glm::dvec3(-1, 0.9, 0.95)}) {
                 RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
                 p.light.axisBlend = dir.y == 0.9;
-                const auto a = lanes.lightVolume(p);
                 const auto b = cells.lightVolume(p);
-                REQUIRE(a.size() == b.size());
-                double worst = 0.0, largest = 0.0;
-                for (std::size_t i = 0; i < a.size(); ++i)
-                    for (int ch = 0; ch < 3; ++ch) {
-                        worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
-                        largest = std::max(largest, double(std::abs(1.0f - b[i][ch])));
-                    }
+                const double worst = maxRgbDifference(lanes.lightVolume(p), b);
+                double largest = 0.0;
+                for (const auto& cell : b)
+                    for (int ch = 0; ch < 3; ++ch)
+                        largest = std::max(largest, double(std::abs(1.0f - cell[ch])));
                 INFO(modeName(mode) << " direction " << dir.x << "," << dir.y << "," << dir.z
                                     << " scale " << scale);
                 CHECK(worst <= 1e-6);
@@ -373,12 +375,7 @@ TEST_CASE("the light in the sweep's layout equals the light stored x fastest", "
                 RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
                 p.light.axisBlend = true;
                 p.width = p.height = 24;
-                const auto a = follow.lightVolume(p);
-                const auto b = fixed.lightVolume(p);
-                double worst = 0.0;
-                for (std::size_t i = 0; i < a.size(); ++i)
-                    for (int ch = 0; ch < 3; ++ch)
-                        worst = std::max(worst, double(std::abs(a[i][ch] - b[i][ch])));
+                const double worst = maxRgbDifference(follow.lightVolume(p), fixed.lightVolume(p));
                 const Image ia = follow.render(p), ib = fixed.render(p);
                 double image = 0.0;
                 for (std::size_t i = 0; i < ia.rgb.size(); ++i)
