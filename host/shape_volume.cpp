@@ -10,14 +10,24 @@
 namespace keylight {
 
 namespace {
-constexpr int kRowsPerItem = 8;   // KL_SHAPE_ROWS of shape_filter_lanes
-constexpr int kItemsPerGroup = 4; // along y: one group covers 16 rows of a plane
+constexpr int kRowsPerItem = 8;    // KL_SHAPE_ROWS of shape_filter_lanes
+constexpr int kPlanesPerItem = 16; // KL_SHAPE_PLANES: the planes a work-item marches through
+constexpr int kItemsPerGroup = 4;  // along y: one group covers 32 rows of a block of planes
+
+// shape_filter_lanes' global size: blocks of rows along y (rounded up to whole groups, whose
+// spare work-items write (inf, -inf) in the range pass), blocks of planes along z.
+cl::NDRange laneItems(glm::ivec3 n) {
+    const int blocks = (n.y + kRowsPerItem - 1) / kRowsPerItem;
+    return cl::NDRange((blocks + kItemsPerGroup - 1) / kItemsPerGroup * kItemsPerGroup,
+                       (n.z + kPlanesPerItem - 1) / kPlanesPerItem);
+}
 } // namespace
 
 namespace {
 std::string laneOptions(const std::string& dataOptions) {
     return "-DKL_LANES=" + std::to_string(ShapeFilterKernel::kLanes) +
            " -DKL_SHAPE_ROWS=" + std::to_string(kRowsPerItem) +
+           " -DKL_SHAPE_PLANES=" + std::to_string(kPlanesPerItem) +
            (dataOptions.empty() ? "" : " " + dataOptions);
 }
 } // namespace
@@ -44,8 +54,7 @@ void ShapeFilterKernel::enqueue(cl::Kernel& kernel, const char* name, const cl::
             kernel.setArg(3, window);
     });
     if (lanes_) {
-        const int blocks = (n.y + kRowsPerItem - 1) / kRowsPerItem;
-        ctx_.enqueue(name, kernel, cl::NDRange(blocks, n.z), cl::NDRange(kItemsPerGroup, 1));
+        ctx_.enqueue(name, kernel, laneItems(n), cl::NDRange(kItemsPerGroup, 1));
     } else {
         ctx_.enqueue(name, kernel, cl::NDRange(n.x, n.y, n.z), cl::NDRange(8, 8, 1));
     }
@@ -58,11 +67,9 @@ void ShapeFilterKernel::operator()(const cl::Buffer& f, const cl::Buffer& g, glm
 
 ByteWindow ShapeFilterKernel::range(const cl::Buffer& f, glm::ivec3 n) {
     cl::Kernel kernel = variant("-DKL_SHAPE_RANGE");
-    // One (min, max) per work-item, indexed by the global size (rounded up to whole groups,
-    // whose spare work-items write (inf, -inf)).
-    const int blocks = (n.y + kRowsPerItem - 1) / kRowsPerItem;
-    const std::size_t items =
-        std::size_t((blocks + kItemsPerGroup - 1) / kItemsPerGroup * kItemsPerGroup) * n.z;
+    // One (min, max) per work-item, indexed by the global size.
+    const cl::NDRange global = laneItems(n);
+    const std::size_t items = global[0] * global[1];
     // (inf, -inf) where no work-item writes.
     std::vector<cl_float2> values(items, cl_float2{{INFINITY, -INFINITY}});
     const cl::Buffer partial = withClErrors("allocating the g range partials", [&] {

@@ -4,8 +4,9 @@
 // B = (f[x-1] + f[x]) + f[x+1], across planes R = (B[z-1] + B[z]) + B[z+1], S = (R[y-1] + R[y])
 // + R[y+1]; then g = 28 f - S (27 f - (S - f)).
 //   f, g: n.x * n.y * n.z floats, x fastest. shape_filter: one work-item per voxel (GPUs);
-//   shape_filter_lanes: one per row, KL_LANES voxels at a time (CPU devices). f may be stored in
-//   its file's type (data.clh's KL_DATA_* options), read through kl_data.
+//   shape_filter_lanes: one per block of rows and planes, KL_LANES voxels at a time (CPU
+//   devices). f may be stored in its file's type (data.clh's KL_DATA_* options), read through
+//   kl_data.
 #include "data.clh"
 
 __kernel void shape_filter(KL_DATA_BUFFER f, __global float* g, int4 n) {
@@ -29,11 +30,12 @@ __kernel void shape_filter(KL_DATA_BUFFER f, __global float* g, int4 n) {
 }
 
 // The same g, KL_LANES voxels at a time along x (CPU devices, where PoCL runs a work-item's code
-// scalar and the lanes are the vectorization): a work-item takes KL_LANES consecutive voxels of
-// one row and marches along y in its plane z, keeping the sums R across planes of rows y - 1, y
-// and y + 1, so each step loads three rows (y + 2 in planes z - 1, z, z + 1). Plane bases are
-// 64-bit, offsets within a plane too. At the x borders the clamped neighbours are the centre vector
-// shifted (a full chunk) or gathered lane by lane (a partial one).
+// scalar and the lanes are the vectorization): a work-item takes a block of KL_SHAPE_ROWS rows
+// by KL_SHAPE_PLANES planes and, KL_LANES consecutive voxels of its rows at a time, marches along
+// z, carrying the row sums B of planes z - 1 and z, so that each step computes B once per row of
+// plane z + 1 only (KL_SHAPE_ROWS + 2 rows per KL_SHAPE_ROWS values; issue 13 item 4). Plane bases
+// are 64-bit, offsets within a plane too. At the x borders the clamped neighbours are the centre
+// vector shifted (a full chunk) or gathered lane by lane (a partial one).
 #include "lanes.clh"
 
 KL_INLINE lanef kl_shape_gather(KL_DATA_BUFFER row, int x0, int dx, int nx) {
@@ -104,13 +106,10 @@ KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
 #ifndef KL_SHAPE_ROWS
 #define KL_SHAPE_ROWS 4
 #endif
+#ifndef KL_SHAPE_PLANES
+#define KL_SHAPE_PLANES 16
+#endif
 
-// What shape_filter_lanes writes (issue 13: the stored g without a float copy):
-//   default: g as float, n.x * n.y * n.z floats;
-//   KL_SHAPE_RANGE: no g, but (min, max) of the work-item's values into out[work-item] (float2;
-//     the host folds them into the 8-bit window, as shape_range does over the float g);
-//   KL_SHAPE_BYTE: g in 8 bits over `window` (x: lo, y: 255 / (hi - lo)), as shape_pack_byte;
-//   KL_SHAPE_HALF: g in binary16, as shape_pack_half.
 #if defined(KL_SHAPE_RANGE)
 #define KL_SHAPE_OUT_T float2
 #elif defined(KL_SHAPE_BYTE)
@@ -123,79 +122,96 @@ KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
 
 __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, int4 n,
                                  float2 window) {
-    const int y0 = get_global_id(0) * KL_SHAPE_ROWS, z = get_global_id(1);
-    if (y0 >= n.y || z >= n.z) {
+    const int y0 = get_global_id(0) * KL_SHAPE_ROWS, z0 = get_global_id(1) * KL_SHAPE_PLANES;
+    if (y0 >= n.y || z0 >= n.z) {
 #ifdef KL_SHAPE_RANGE
         g[get_global_id(1) * get_global_size(0) + get_global_id(0)] = (float2)(INFINITY, -INFINITY);
 #endif
         return;
     }
     const size_t sz = (size_t)n.x * (size_t)n.y;
-    KL_DATA_BUFFER planeM = f + (size_t)max(z - 1, 0) * sz;
-    KL_DATA_BUFFER plane0 = f + (size_t)z * sz;
-    KL_DATA_BUFFER planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
     // Rows y0 - 1 .. y0 + KL_SHAPE_ROWS (clamped), as offsets within a plane.
     size_t row[KL_SHAPE_ROWS + 2];
     for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
         row[k] = (size_t)clamp(y0 - 1 + k, 0, n.y - 1) * (size_t)n.x;
-    const int rows = min(KL_SHAPE_ROWS, n.y - y0);
+    const int rows = min(KL_SHAPE_ROWS, n.y - y0), planes = min(KL_SHAPE_PLANES, n.z - z0);
 #ifdef KL_SHAPE_RANGE
     lanef lo = (lanef)(INFINITY), hi = (lanef)(-INFINITY);
-#else
-    __global KL_SHAPE_OUT_T* out = g + (size_t)z * sz;
 #endif
     for (int x0 = 0; x0 < n.x; x0 += KL_LANES) {
         const bool full = x0 + KL_LANES <= n.x;
-        lanef across[KL_SHAPE_ROWS + 2];
-        for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k)
-            across[k] = (kl_shape_row(planeM + row[k], x0, n.x, full) +
-                         kl_shape_row(plane0 + row[k], x0, n.x, full)) +
-                        kl_shape_row(planeP + row[k], x0, n.x, full);
         const int count = min(KL_LANES, n.x - x0);
-        for (int j = 0; j < KL_SHAPE_ROWS; ++j) {
-            if (j >= rows)
-                break;
-            KL_DATA_BUFFER p = plane0 + row[j + 1];
-            const lanef mid = full ? kl_shape_load_data(p + x0) : kl_shape_gather(p, x0, 0, n.x);
-            const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
-#if defined(KL_SHAPE_RANGE)
-            if (count == KL_LANES) {
-                lo = fmin(lo, value);
-                hi = fmax(hi, value);
-            } else {
-                for (int i = 0; i < count; ++i) {
-                    lo = fmin(lo, (lanef)(kl_lane(value, i)));
-                    hi = fmax(hi, (lanef)(kl_lane(value, i)));
-                }
+        // B of the rows in the planes z - 1 (below) and z (here), carried along z.
+        lanef below[KL_SHAPE_ROWS + 2], here[KL_SHAPE_ROWS + 2];
+        {
+            KL_DATA_BUFFER planeM = f + (size_t)max(z0 - 1, 0) * sz;
+            KL_DATA_BUFFER plane0 = f + (size_t)z0 * sz;
+            for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k) {
+                below[k] = kl_shape_row(planeM + row[k], x0, n.x, full);
+                here[k] = kl_shape_row(plane0 + row[k], x0, n.x, full);
             }
-#else
-            __global KL_SHAPE_OUT_T* o = out + row[j + 1] + x0;
-#if defined(KL_SHAPE_BYTE)
-            const lanef code = (value - window.x) * window.y;
-#if KL_LANES > 1
-            if (count == KL_LANES)
-                KL_CAT(vstore, KL_LANES)(KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(code), 0, o);
-            else
+        }
+        for (int dz = 0; dz < planes; ++dz) {
+            const int z = z0 + dz;
+            KL_DATA_BUFFER plane0 = f + (size_t)z * sz;
+            KL_DATA_BUFFER planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
+            lanef across[KL_SHAPE_ROWS + 2]; // R = (B[z-1] + B[z]) + B[z+1] per row
+            for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k) {
+                const lanef above = kl_shape_row(planeP + row[k], x0, n.x, full);
+                across[k] = (below[k] + here[k]) + above;
+                below[k] = here[k];
+                here[k] = above;
+            }
+#ifndef KL_SHAPE_RANGE
+            __global KL_SHAPE_OUT_T* out = g + (size_t)z * sz;
 #endif
-                for (int i = 0; i < count; ++i)
-                    o[i] = convert_uchar_sat_rte(kl_lane(code, i));
+            for (int j = 0; j < KL_SHAPE_ROWS; ++j) {
+                if (j >= rows)
+                    break;
+                KL_DATA_BUFFER p = plane0 + row[j + 1];
+                const lanef mid =
+                    full ? kl_shape_load_data(p + x0) : kl_shape_gather(p, x0, 0, n.x);
+                const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
+#if defined(KL_SHAPE_RANGE)
+                if (count == KL_LANES) {
+                    lo = fmin(lo, value);
+                    hi = fmax(hi, value);
+                } else {
+                    for (int i = 0; i < count; ++i) {
+                        lo = fmin(lo, (lanef)(kl_lane(value, i)));
+                        hi = fmax(hi, (lanef)(kl_lane(value, i)));
+                    }
+                }
+#else
+                __global KL_SHAPE_OUT_T* o = out + row[j + 1] + x0;
+#if defined(KL_SHAPE_BYTE)
+                const lanef code = (value - window.x) * window.y;
+#if KL_LANES > 1
+                if (count == KL_LANES)
+                    KL_CAT(vstore, KL_LANES)(
+                        KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(code), 0, o);
+                else
+#endif
+                    for (int i = 0; i < count; ++i)
+                        o[i] = convert_uchar_sat_rte(kl_lane(code, i));
 #elif defined(KL_SHAPE_HALF)
 #if KL_LANES > 1
-            if (count == KL_LANES)
-                KL_CAT(KL_CAT(vstore_half, KL_LANES), _rte)(value, 0, o);
-            else
+                if (count == KL_LANES)
+                    KL_CAT(KL_CAT(vstore_half, KL_LANES), _rte)(value, 0, o);
+                else
 #endif
-                for (int i = 0; i < count; ++i)
-                    vstore_half_rte(kl_lane(value, i), i, o);
+                    for (int i = 0; i < count; ++i)
+                        vstore_half_rte(kl_lane(value, i), i, o);
 #else
-            if (count == KL_LANES) {
-                kl_shape_store(value, o);
-            } else {
-                for (int i = 0; i < count; ++i)
-                    o[i] = kl_lane(value, i);
+                if (count == KL_LANES) {
+                    kl_shape_store(value, o);
+                } else {
+                    for (int i = 0; i < count; ++i)
+                        o[i] = kl_lane(value, i);
+                }
+#endif
+#endif
             }
-#endif
-#endif
         }
     }
 #ifdef KL_SHAPE_RANGE

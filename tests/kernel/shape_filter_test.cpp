@@ -70,13 +70,14 @@ std::vector<float> filterWith(const Volume& v, bool lanes) {
 
 // The lane form (KL_LANES voxels per step along x, gathers at the x borders) sums the same 27
 // values in the same order: bit for bit the per-voxel form, on grids whose rows are shorter than,
-// equal to and longer than the lanes, not multiples of them, and one voxel thin; and the
+// equal to and longer than the lanes, not multiples of them, and one voxel thin, and whose rows
+// and planes fill several of a work-item's blocks and a part of one (8 rows, 16 planes); and the
 // reference's g within issue 3's bound.
 TEST_CASE("shape filter in lanes is the per-voxel filter bit for bit", "[shape]") {
     for (const glm::ivec3 dims :
          {glm::ivec3{37, 5, 4}, glm::ivec3{16, 3, 2}, glm::ivec3{17, 2, 3}, glm::ivec3{1, 4, 3},
           glm::ivec3{5, 1, 1}, glm::ivec3{33, 9, 1}, glm::ivec3{2, 2, 2}, glm::ivec3{32, 3, 2},
-          glm::ivec3{48, 2, 3}}) {
+          glm::ivec3{48, 2, 3}, glm::ivec3{19, 21, 37}, glm::ivec3{33, 17, 16}}) {
         const Volume v = test::randomVolume(dims, {1, 1, 1}, std::uint32_t(dims.x * 7 + dims.y));
         INFO(dims.x << "x" << dims.y << "x" << dims.z);
         const auto lanes = filterWith(v, true);
