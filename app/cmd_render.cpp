@@ -347,18 +347,8 @@ void runRender(const RenderOptions& given) {
             if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
                                                     ctx->usesImages()))
                 demand.dataBytesPerVoxel = format->bytesPerVoxel();
-        if (typed && demand.dataBytesPerVoxel != 4 && budget->hostAvailable) {
-            // The bytes read from the file are released right after their upload, before
-            // anything else is allocated: the upload needs its own copy's room now, the volumes
-            // after it may use the file's bytes' room too.
-            const std::uint64_t rawBytes = typed->bytes.size();
-            if (*budget->hostAvailable < rawBytes)
-                throw InputError("not enough memory to upload '" + o.volume + "': its " +
-                                 gib(rawBytes) + " as stored need a device copy, but " +
-                                 gib(*budget->hostAvailable) +
-                                 " of host memory is available (MemAvailable)");
-            *budget->hostAvailable += rawBytes;
-        }
+        if (typed && demand.dataBytesPerVoxel != 4) // released after the upload (typed.reset)
+            creditUploadedFile(*budget, typed->bytes.size(), o.volume);
         plan = chooseStorage(demand, *budget, frames.front(), fixed);
         for (RenderParams& f : frames) {
             f.lightStorage = plan->choice.light;

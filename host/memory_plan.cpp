@@ -94,6 +94,16 @@ std::optional<std::uint64_t> memoryLimit(const std::string& limitText) {
     return limit;
 }
 
+void creditUploadedFile(MemoryBudget& budget, std::uint64_t rawBytes, const std::string& name) {
+    if (!budget.hostAvailable)
+        return;
+    if (*budget.hostAvailable < rawBytes)
+        throw InputError("not enough memory to upload '" + name + "': its " + gib(rawBytes) +
+                         " as stored need a device copy, but " + gib(*budget.hostAvailable) +
+                         " of host memory is available (MemAvailable)");
+    *budget.hostAvailable += rawBytes;
+}
+
 MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText) {
     MemoryBudget b;
     b.globalBytes = device.globalMemBytes;

@@ -39,6 +39,13 @@ std::optional<std::uint64_t> memoryLimit(const std::string& limitText);
 /// InputError naming the flag or variable for a bad size.
 MemoryBudget memoryBudget(const DeviceInfo& device, const std::string& limitText);
 
+/// The file's bytes as read (rawBytes, uploaded as stored) are released right after their upload,
+/// before anything else is allocated (keylight render): on CPU devices, whose buffers are host
+/// memory, the upload needs its own copy's room in the available memory now, and the volumes
+/// after it may use the file's bytes' room too, so hostAvailable grows by rawBytes. InputError
+/// naming `name` where the upload itself does not fit; no change on other devices.
+void creditUploadedFile(MemoryBudget& budget, std::uint64_t rawBytes, const std::string& name);
+
 /// The storage a render uses, and whether the float working copies of the light and g volumes
 /// are kept beside their packed copies (so that a storage change only repacks) or released once
 /// packed (Renderer::setKeepFloatCopies).

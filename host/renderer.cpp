@@ -17,6 +17,10 @@ namespace {
 constexpr std::uint64_t kLaneIndexLimit = std::uint64_t(1) << 31;
 }
 
+bool Renderer::needsIndex64(std::uint64_t dataVoxels, std::uint64_t lightFloats) {
+    return dataVoxels >= kLaneIndexLimit || lightFloats >= kLaneIndexLimit;
+}
+
 bool Renderer::LightKey::operator==(const LightKey& o) const {
     return direction == o.direction && intensity == o.intensity && scale == o.scale &&
            softness == o.softness && chroma == o.chroma && beta == o.beta && rdrs10 == o.rdrs10 &&
@@ -422,17 +426,23 @@ Image Renderer::render(const RenderParams& params) {
     }
     // One kernel object per option set, kept across frames (the program cache builds each once).
     const StorageOptions storage{params.lightStorage, params.shapeStorage};
-    // The lane ray cast indexes the light volume's floats with 32-bit lanes too.
-    const std::uint64_t lightValues = std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z;
-    const int lanes =
-        rayLanes_ && lanesFit_ && lightValues < kLaneIndexLimit ? RaycastKernel::kCpuLanes : 1;
+    // The lane ray cast indexes the data's voxels and the light volume's floats with 32-bit
+    // lanes, or with 64-bit ones (KL_INDEX64) where either has 2^31 values or more.
+    const std::uint64_t lightValues =
+        cues.lightVolume ? std::uint64_t(4) * lightDims_.x * lightDims_.y * lightDims_.z : 0;
+    const bool buffers = !ctx_->usesImages();
+    const int lanes = rayLanes_ && buffers ? RaycastKernel::kCpuLanes : 1;
+    const bool index64 =
+        lanes > 1 &&
+        (index64_ || needsIndex64(std::uint64_t(dims_.x) * dims_.y * dims_.z, lightValues));
+    const std::string dataOptions = dataFormat_.options() + (index64 ? " -DKL_INDEX64" : "");
     auto& raycast = raycastKernels_[raycastOptions(params.mode, params.camera.orthographic,
                                                    ctx_->usesImages(), skipEmpty_, storage, lanes,
-                                                   params.integration, dataFormat_.options())];
+                                                   params.integration, dataOptions)];
     if (!raycast)
         raycast = std::make_unique<RaycastKernel>(*ctx_, params.mode, params.camera.orthographic,
                                                   skipEmpty_, storage, lanes, params.integration,
-                                                  dataFormat_.options());
+                                                  dataOptions);
     const bool images = ctx_->usesImages();
     const cl::Memory& volume = images ? static_cast<const cl::Memory&>(volumeImage_)
                                       : static_cast<const cl::Memory&>(volumeBuffer_);

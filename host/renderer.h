@@ -60,6 +60,13 @@ public:
     /// The lane-packed ray cast on buffer devices (on by default; kernels/raycast.cl with
     /// KL_LANES 8). Off: one ray per work-item (KL_LANES 1, the GPU form), for comparisons.
     void setLaneRaycast(bool enabled) { rayLanes_ = enabled; }
+    /// The lane ray cast's corner gathers with 64-bit indices (KL_INDEX64, kernels/lanes.clh),
+    /// which the Renderer picks itself where the data or the light has 2^31 values or more;
+    /// forcing them on smaller volumes is for comparisons (the images are the same).
+    void setIndex64(bool forced) { index64_ = forced; }
+    /// Whether the lane ray cast needs KL_INDEX64 by itself: the data has 2^31 voxels or more, or
+    /// the light volume (when sampled) 2^31 floats or more.
+    static bool needsIndex64(std::uint64_t dataVoxels, std::uint64_t lightFloats);
     /// Keep the float working copies of the light and g volumes beside their packed copies, and
     /// the light sweep's scratch, so that a storage change only repacks (the default); off: they
     /// are released once packed (host/memory_plan.h plans both), and a later storage change
@@ -181,7 +188,7 @@ private:
     const cl::Buffer& ensureSegments(double lengthRatio);
     bool skipEmpty_ = true;
     bool keepFloat_ = true;
-    bool lightLanes_ = true, rayLanes_ = true, sweepLayout_ = true;
+    bool lightLanes_ = true, rayLanes_ = true, sweepLayout_ = true, index64_ = false;
     bool lanesFit_ = false; ///< buffer sampling and < 2^31 voxels: the lane kernels apply
     /// The lane shape filter (64-bit plane and row offsets: any volume size) on buffers.
     bool shapeLanes() const { return lightLanes_ && !ctx_->usesImages(); }

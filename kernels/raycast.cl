@@ -121,8 +121,8 @@ KL_INLINE lanei kl_gather_occupancy(__global const uchar* occupancy, lanei i) {
 #define KL_GATHER_INTO(dst, LOAD, i)                                                               \
     {                                                                                              \
         union {                                                                                    \
-            lanei v;                                                                               \
-            int s[KL_LANES];                                                                       \
+            lanex v;                                                                               \
+            kl_index_t s[KL_LANES];                                                                \
         } ii_;                                                                                     \
         union {                                                                                    \
             lanef v;                                                                               \
@@ -139,14 +139,14 @@ KL_INLINE lanei kl_gather_occupancy(__global const uchar* occupancy, lanei i) {
 #define KL_DEFINE_BLEND(NAME, GRID, LOAD)                                                          \
     inline lanef NAME(GRID grid, const kl_corners8* k, int channels, int c, float scale,           \
                       float offset) {                                                              \
-        const lanei a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;                          \
+        const lanex a0 = k->x0 * channels + c, a1 = k->x1 * channels + c;                          \
         lanef v[8];                                                                                \
-        const lanei idx[8] = {k->r00 * channels + a0, k->r00 * channels + a1,                      \
+        const lanex idx[8] = {k->r00 * channels + a0, k->r00 * channels + a1,                      \
                               k->r10 * channels + a0, k->r10 * channels + a1,                      \
                               k->r01 * channels + a0, k->r01 * channels + a1,                      \
                               k->r11 * channels + a0, k->r11 * channels + a1};                     \
         for (int q = 0; q < 8; ++q) {                                                              \
-            const lanei i = idx[q];                                                                \
+            const lanex i = idx[q];                                                                \
             KL_GATHER_INTO(v[q], LOAD, i);                                                         \
         }                                                                                          \
         const lanef c00 = mix(v[0], v[1], k->wx), c10 = mix(v[2], v[3], k->wx);                    \
@@ -205,12 +205,12 @@ KL_INLINE kl_corners8 kl_light_corners(int3 m, int3 s, lanef lx, lanef ly, lanef
     k.wx = x - kl_convert_lanef(x0);
     k.wy = y - kl_convert_lanef(y0);
     k.wz = z - kl_convert_lanef(z0);
-    k.x0 = x0 * s.x;
-    k.x1 = x1 * s.x;
-    k.r00 = z0 * s.z + y0 * s.y;
-    k.r10 = z0 * s.z + y1 * s.y;
-    k.r01 = z1 * s.z + y0 * s.y;
-    k.r11 = z1 * s.z + y1 * s.y;
+    k.x0 = kl_convert_lanex(x0) * s.x;
+    k.x1 = kl_convert_lanex(x1) * s.x;
+    k.r00 = kl_convert_lanex(z0) * s.z + kl_convert_lanex(y0) * s.y;
+    k.r10 = kl_convert_lanex(z0) * s.z + kl_convert_lanex(y1) * s.y;
+    k.r01 = kl_convert_lanex(z1) * s.z + kl_convert_lanex(y0) * s.y;
+    k.r11 = kl_convert_lanex(z1) * s.z + kl_convert_lanex(y1) * s.y;
     return k;
 }
 KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, int3 stride, lanef lx, lanef ly,
@@ -234,9 +234,9 @@ inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux
                            y < (float)(n.y - 2) && z < (float)(n.z - 2);
     const int sy = n.x, sz = n.x * n.y;
     // Lanes that are not interior read around a safe interior voxel; their result is replaced.
-    const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
+    const lanex base = select((lanex)(sz + sy + 1), at->r00 + at->x0, kl_convert_lanex(interior));
     const lanef wx = at->wx, wy = at->wy, wz = at->wz;
-#define V(dx, dy, dz) kl_gather_data(v, base + ((dx) + (dy)*sy + (dz)*sz))
+#define V(dx, dy, dz) kl_gather_data_x(v, base + ((dx) + (dy)*sy + (dz)*sz))
 #define TRI(ax, ay, az)                                                                            \
     mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
             mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), wx), wy),                                \

@@ -1,8 +1,10 @@
 // host/memory_plan.h: the plan's volumes against what the Renderer holds after a frame, and the
 // Renderer's released float copies (setKeepFloatCopies(false), what a plan that does not fit
 // otherwise picks) against the kept ones: the same images, no extra sweeps or filter passes.
+#include "common/error.h"
 #include "host/memory_plan.h"
 #include "host/renderer.h"
+#include "reference/reference_renderer.h"
 #include "tests/support/cl_fixture.h"
 #include "tests/support/test_support.h"
 #include "tests/support/volumes.h"
@@ -135,11 +137,11 @@ TEST_CASE("the g the lane filter stores itself is the packed float g, byte for b
     // Renderer::ensureShape with the float copies released on buffers: shape_filter_lanes with
     // KL_SHAPE_RANGE (the 8-bit window), KL_SHAPE_BYTE and KL_SHAPE_HALF against the float g
     // packed by storage.cl, for float and uint8 data, on a grid that is no multiple of the 16
-    // lanes or the 8 rows per work-item.
+    // lanes, the 8 rows or the 16 planes per work-item.
     auto ctx = test::testContext();
     if (ctx->usesImages())
         test::skipTest("image sampling: the g image is made from the float g");
-    const Volume v = test::blobVolume({37, 21, 10}, {1, 1, 1}, 9);
+    const Volume v = test::blobVolume({37, 21, 19}, {1, 1, 1}, 9);
     RawVolume raw;
     raw.dims = v.dims;
     raw.spacing = v.spacing;
@@ -209,4 +211,120 @@ TEST_CASE("--storage auto: a coarser light only with 8-bit g and light, within 4
     const std::uint64_t voxelBytes = 1ull << 30;
     CHECK(chosen->peak <= std::uint64_t(3.6 * double(voxelBytes))); // room for the process
     CHECK(chosen->resident <= 3 * voxelBytes);
+}
+
+TEST_CASE("the lane ray cast with 64-bit indices is the 32-bit one and the reference",
+          "[memory][lanes]") {
+    // KL_INDEX64 (kernels/lanes.clh), which the Renderer picks by itself only where the data or
+    // the light has 2^31 values or more, forced on a small volume: the same corners and weights
+    // with wider indices, so the same image bit for bit, for float and uint8 data, the light and
+    // g in every storage, the light in the sweep's layout (scale 1) and x fastest (scale 1/2);
+    // and at float storage the reference's image within the agreement bound.
+    auto ctx = test::testContext();
+    if (ctx->usesImages())
+        test::skipTest("image sampling: the lane ray cast is for buffer devices only");
+    const Volume v = test::blobVolume({37, 21, 19}, {1, 0.9, 1.2}, 5);
+    RawVolume raw;
+    raw.dims = v.dims;
+    raw.spacing = v.spacing;
+    raw.type = VoxelType::UInt8;
+    Volume window = v;
+    for (float& f : window.f) { // window.f is the uint8 data as the host normalizes it
+        raw.bytes.push_back(std::uint8_t(std::lround(std::clamp(f, 0.0f, 1.0f) * 255.0f)));
+        f = float(raw.bytes.back()) / 255.0f;
+    }
+    window.windowLo = 0;
+    window.windowHi = 255;
+    const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6);
+    int frames = 0;
+    for (bool typed : {false, true}) {
+        Renderer renderer = typed ? Renderer(ctx, window, raw, tf) : Renderer(ctx, v, tf);
+        for (Mode mode : {Mode::GI_L_O, Mode::Local})
+            for (double scale : {1.0, 0.5})
+                for (Storage storage : allStorages()) {
+                    RenderParams p = frameParams(storage, storage, scale);
+                    p.mode = mode;
+                    p.width = 29;
+                    p.height = 13;
+                    p.earlyTermination = 0.0;
+                    p.keyLight.direction = {0.3, -0.8, -0.4};
+                    INFO((typed ? "uint8" : "float") << " data, " << modeName(mode) << ", scale "
+                                                     << scale << ", " << storageName(storage));
+                    renderer.setIndex64(false);
+                    const Image narrow = renderer.render(p);
+                    renderer.setIndex64(true);
+                    const Image wide = renderer.render(p);
+                    REQUIRE(wide.rgb.size() == narrow.rgb.size());
+                    std::size_t differ = 0;
+                    for (std::size_t i = 0; i < wide.rgb.size(); ++i)
+                        differ += wide.rgb[i] != narrow.rgb[i];
+                    CHECK(differ == 0);
+                    if (storage == Storage::Float && scale == 1.0) {
+                        const Image ref =
+                            reference::render(typed ? window : v, renderer.transferFunction(), p);
+                        double m = 0.0;
+                        for (std::size_t i = 0; i < wide.rgb.size(); ++i)
+                            m = std::max(m, double(std::abs(wide.rgb[i] - ref.rgb[i])));
+                        CHECK(m <= 5e-4); // the image agreement bound (tests/image)
+                    }
+                    ++frames;
+                }
+    }
+    CHECK(frames == 24);
+}
+
+TEST_CASE("the lane ray cast takes 64-bit indices from 2^31 voxels or light floats on",
+          "[memory]") {
+    const std::uint64_t limit = std::uint64_t(1) << 31;
+    CHECK_FALSE(Renderer::needsIndex64(limit - 1, limit - 1));
+    CHECK(Renderer::needsIndex64(limit, 0));
+    CHECK(Renderer::needsIndex64(0, limit));
+    // 1024^3 at light scale 1: 2^30 voxels, 2^32 light floats; at light scale 1/2: 2^29 floats.
+    CHECK(Renderer::needsIndex64(std::uint64_t(1) << 30, std::uint64_t(4) << 30));
+    CHECK_FALSE(Renderer::needsIndex64(std::uint64_t(1) << 30, std::uint64_t(4) << 27));
+    CHECK(Renderer::needsIndex64(std::uint64_t(2048) * 2048 * 2048, 0));
+}
+
+TEST_CASE("on CPU devices the file's bytes are free again after their upload", "[memory]") {
+    // 1024^3 uint8 with 8-bit g, 8-bit light at scale 1/2 (plan peak 3.51 GiB) where the host has
+    // 3 GiB available while the file's 1 GiB is held: it fits only with that 1 GiB counted as
+    // free after the upload; an upload larger than the available memory is a clear error; a GPU
+    // (no host bound) is left alone.
+    RenderParams p = frameParams(Storage::Byte, Storage::Byte, 0.5);
+    p.width = p.height = 512;
+    MemoryDemand d = memoryDemand({1024, 1024, 1024}, false, {p});
+    d.dataBytesPerVoxel = 1;
+    const MemoryPlan plan = planMemory(d, {Storage::Byte, Storage::Byte, 0.5, false});
+    const std::uint64_t file = 1ull << 30;
+    MemoryBudget budget;
+    budget.globalBytes = 64ull << 30;
+    budget.maxAllocBytes = 8ull << 30;
+    budget.hostAvailable = 3ull << 30;
+    REQUIRE(plan.peak > *budget.hostAvailable);
+    REQUIRE(plan.peak <= *budget.hostAvailable + file);
+    CHECK_FALSE(plan.fits(budget));
+    creditUploadedFile(budget, file, "big.nhdr");
+    CHECK(*budget.hostAvailable == (3ull << 30) + file);
+    CHECK(plan.fits(budget));
+    budget.limit = 3ull << 30; // a user's cap is a cap on everything held, the file's room too
+    CHECK_FALSE(plan.fits(budget));
+
+    MemoryBudget small;
+    small.globalBytes = 64ull << 30;
+    small.hostAvailable = file - 1;
+    try {
+        creditUploadedFile(small, file, "big.nhdr");
+        FAIL("an upload larger than the available memory was accepted");
+    } catch (const InputError& e) {
+        const std::string what = e.what();
+        CHECK(what.find("big.nhdr") != std::string::npos);
+        CHECK(what.find("1.00 GiB") != std::string::npos);
+    }
+    CHECK(*small.hostAvailable == file - 1);
+
+    MemoryBudget gpu;
+    gpu.globalBytes = 16ull << 30;
+    creditUploadedFile(gpu, file, "big.nhdr");
+    CHECK_FALSE(gpu.hostAvailable);
+    CHECK(gpu.usable() == 16ull << 30);
 }
