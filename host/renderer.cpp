@@ -270,10 +270,13 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
         boxLight.direction = glm::transpose(orientation_) * *unit;
     std::vector<SweepPlan> plans =
         planSweeps(dims_, spacing_, boxLight, params.light, kTransferTableSize);
-    // On buffers at light scale 1 the light volume's layout follows the sweeps, so that they
-    // write whole slices (kernels/light_sweep.cl); images, and other light scales (whose lane
-    // sweep reads data planes with rows along x, kl_scaled_sample), are x fastest.
-    const bool follow = sweepLayout_ && !ctx_->usesImages() && plans.front().lightDims == dims_;
+    // On buffers the light volume's layout follows the sweeps, so that they write whole slices
+    // (kernels/light_sweep.cl): at light scale 1 always; at other scales (whose lane sweep reads
+    // data planes with rows along x, or along y in the chunk of a sweep along x:
+    // kl_scaled_sample) for a single sweep, whose own order keeps u along those rows. Blends at
+    // other scales, and images, are x fastest.
+    const bool follow = sweepLayout_ && !ctx_->usesImages() &&
+                        (plans.front().lightDims == dims_ || plans.size() == 1);
     const glm::ivec3 strides =
         follow ? sweepStrides(plans) : xFastestStrides(plans.front().lightDims);
     setLightStrides(plans, strides);

@@ -358,8 +358,9 @@ TEST_CASE("the light in the sweep's layout equals the light stored x fastest", "
     // The layout (sweepStrides, u turned to its fastest axis, the data copies with u fastest)
     // changes where the sweep writes and the ray cast reads, never the numbers: light and image
     // against the x-fastest layout, for single sweeps along each axis, blends of two (each pair)
-    // and three, scales 1 and 1/2 (at 1/2 the renderer keeps x fastest: the same light), GI+L+O
-    // and RDRS10.
+    // and three, scales 1 and 1/2 (at 1/2 single sweeps follow, blends stay x fastest), GI+L+O
+    // and RDRS10. A single sweep writes its slices straight into the volume, no light_flush, at
+    // either scale.
     const Volume v = test::blobVolume({19, 14, 11}, {1, 0.9, 1.2}, 5);
     const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
     Renderer follow(test::testContext(), v, tf), fixed(test::testContext(), v, tf);
@@ -375,7 +376,12 @@ TEST_CASE("the light in the sweep's layout equals the light stored x fastest", "
                 RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
                 p.light.axisBlend = true;
                 p.width = p.height = 24;
-                const double worst = maxRgbDifference(follow.lightVolume(p), fixed.lightVolume(p));
+                const bool single = planSweeps(v.dims, v.spacing, {dir}, p.light, 16).size() == 1;
+                const std::uint64_t flushes = follow.context().enqueues("light_flush");
+                const auto La = follow.lightVolume(p);
+                if (single)
+                    CHECK(follow.context().enqueues("light_flush") == flushes);
+                const double worst = maxRgbDifference(La, fixed.lightVolume(p));
                 const Image ia = follow.render(p), ib = fixed.render(p);
                 double image = 0.0;
                 for (std::size_t i = 0; i < ia.rgb.size(); ++i)
