@@ -207,8 +207,11 @@ void removeIfThere(const fs::path& p) {
 }
 
 std::string runLabel(const nlohmann::json& run) {
+    const std::string peer = run["peer"].get<std::string>();
     return format("VTK %s %s (%s)", run.value("vtk_version", "?").c_str(),
-                  run["peer"] == "cpu" ? "CPU ray cast" : "GPU + volumetric shadows",
+                  peer == "cpu"           ? "CPU ray cast, all cores"
+                  : peer == "cpu_1thread" ? "CPU ray cast, 1 thread"
+                                          : "GPU + volumetric shadows",
                   run.value("interpreter_kind", "?").c_str());
 }
 
@@ -255,9 +258,10 @@ nlohmann::json runPeers(Bench& bench) {
     for (const Interpreter& in : runners.interpreters) {
         anyShadows = anyShadows || in.shadows();
         if (bench.smoke()) {
-            jobs.push_back({&in, {"cpu", "gpu_shadows"}});
+            jobs.push_back({&in, {"cpu", "cpu_1thread", "gpu_shadows"}});
         } else {
             jobs.push_back({&in, {"cpu"}});
+            jobs.push_back({&in, {"cpu_1thread"}}); // pvbatch's setting, reported beside
             if (in.shadows())
                 jobs.push_back({&in, {"gpu_shadows"}});
         }
@@ -441,7 +445,7 @@ nlohmann::json runPeers(Bench& bench) {
             return b;
         };
         nlohmann::json summary;
-        for (const char* peer : {"cpu", "gpu_shadows"})
+        for (const char* peer : {"cpu", "cpu_1thread", "gpu_shadows"})
             if (const auto* b = best(peer))
                 summary[std::string("keylight_over_") + peer] = {
                     {"ratio", (*b)["keylight_fps_ratio"]}, {"against", runLabel(*b)}};
@@ -519,14 +523,19 @@ nlohmann::json runPeers(Bench& bench) {
     for (const auto& v : volumeResults) {
         const auto& sm = v["summary"];
         std::printf(
-            "   %s: keylight GI+L+O = %s the fastest VTK CPU ray cast%s, %s VTK with "
-            "volumetric shadows%s\n",
+            "   %s: keylight GI+L+O = %s the fastest VTK CPU ray cast%s (the target's figure)%s, "
+            "%s VTK with volumetric shadows%s\n",
             v["label"].get<std::string>().c_str(),
             sm.contains("keylight_over_cpu")
                 ? format("%.3gx", sm["keylight_over_cpu"]["ratio"].get<double>()).c_str()
                 : "-",
             sm.contains("keylight_over_cpu")
                 ? (" (" + sm["keylight_over_cpu"]["against"].get<std::string>() + ")").c_str()
+                : "",
+            sm.contains("keylight_over_cpu_1thread")
+                ? format("; %.3gx VTK's CPU ray cast on 1 thread (pvbatch's setting)",
+                         sm["keylight_over_cpu_1thread"]["ratio"].get<double>())
+                      .c_str()
                 : "",
             sm.contains("keylight_over_gpu_shadows")
                 ? format("%.3gx", sm["keylight_over_gpu_shadows"]["ratio"].get<double>()).c_str()

@@ -68,8 +68,9 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, int3 stride, lanef lx, 
 
 #ifdef KL_CUE_L
 // The gradient's differences f(u + e_i) - f(u - e_i) (M17).
-KL_INLINE void kl_ray_gradient(KL_DATA_GRID volume, int3 n, const kl_point* at, lanef ux, lanef uy,
-                               lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+KL_INLINE void kl_ray_gradient(KL_DATA_GRID volume, int3 n, const kl_point* at,
+                               const lanef* centre, lanef ux, lanef uy, lanef uz, lanei shade,
+                               lanef* gx, lanef* gy, lanef* gz) {
     const float3 u = *at;
 #ifndef KL_USE_IMAGES
     // Away from the border the six taps share the centre sample's fractional weights, so they
@@ -221,14 +222,35 @@ KL_INLINE void kl_ray_light(KL_LIGHT_GRID light, int3 m, int3 stride, lanef lx, 
     *b = kl_blend_light(light, &lk, 4, 2, decode.z, 0.0f);
 }
 
+#if defined(KL_CUE_L) && !defined(KL_PREINTEGRATED)
+// The data's sample keeps its 8 corner values for the gradient, whose centre block they are
+// (the cues sit at the sample; with KL_PREINTEGRATED they sit elsewhere).
+#define KL_KEEP_CENTRE 1
+// kl_blend_data, keeping the corners: c[dx + 2 dy + 4 dz] is f at corner (x_dx, y_dy, z_dz).
+KL_INLINE lanef kl_blend_data_keep(KL_DATA_BUFFER grid, const kl_corners8* k, lanef* c) {
+    c[0] = kl_gather_data(grid, k->r00 + k->x0);
+    c[1] = kl_gather_data(grid, k->r00 + k->x1);
+    c[2] = kl_gather_data(grid, k->r10 + k->x0);
+    c[3] = kl_gather_data(grid, k->r10 + k->x1);
+    c[4] = kl_gather_data(grid, k->r01 + k->x0);
+    c[5] = kl_gather_data(grid, k->r01 + k->x1);
+    c[6] = kl_gather_data(grid, k->r11 + k->x0);
+    c[7] = kl_gather_data(grid, k->r11 + k->x1);
+    const lanef c00 = mix(c[0], c[1], k->wx), c10 = mix(c[2], c[3], k->wx);
+    const lanef c01 = mix(c[4], c[5], k->wx), c11 = mix(c[6], c[7], k->wx);
+    return mix(mix(c00, c10, k->wy), mix(c01, c11, k->wy), k->wz);
+}
+#endif
+
 #ifdef KL_CUE_L
 // The gradient's differences f(u + e_i) - f(u - e_i) (M17). For a lane at least a voxel inside
 // the border the six samples are the centre sample's corner block `at` shifted by one voxel, with
 // its weights (32 distinct voxels); elsewhere the generic rule. The choice is per lane, by the
 // lane's own position (never by its neighbours), so a sample's value does not depend on where the
 // other rays are: skipping stays bit-exact.
-inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux, lanef uy,
-                            lanef uz, lanei shade, lanef* gx, lanef* gy, lanef* gz) {
+inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, const lanef* centre,
+                            lanef ux, lanef uy, lanef uz, lanei shade, lanef* gx, lanef* gy,
+                            lanef* gz) {
     const lanef x = ux - 0.5f, y = uy - 0.5f, z = uz - 0.5f;
     const lanei interior = x >= 1.0f && y >= 1.0f && z >= 1.0f && x < (float)(n.x - 2) &&
                            y < (float)(n.y - 2) && z < (float)(n.z - 2);
@@ -236,7 +258,16 @@ inline void kl_ray_gradient(KL_DATA_GRID v, int3 n, const kl_point* at, lanef ux
     // Lanes that are not interior read around a safe interior voxel; their result is replaced.
     const lanei base = select((lanei)(sz + sy + 1), at->r00 + at->x0, interior);
     const lanef wx = at->wx, wy = at->wy, wz = at->wz;
+#ifdef KL_KEEP_CENTRE
+    // The centre block, dx, dy, dz in {0, 1}, is the data sample's own corners (interior lanes:
+    // base = r00 + x0, x1 = x0 + 1, rows sy and sz apart).
+#define V(dx, dy, dz)                                                                              \
+    ((dx) >= 0 && (dx) <= 1 && (dy) >= 0 && (dy) <= 1 && (dz) >= 0 && (dz) <= 1                   \
+         ? centre[(dx) + 2 * (dy) + 4 * (dz)]                                                      \
+         : kl_gather_data(v, base + ((dx) + (dy)*sy + (dz)*sz)))
+#else
 #define V(dx, dy, dz) kl_gather_data(v, base + ((dx) + (dy)*sy + (dz)*sz))
+#endif
 #define TRI(ax, ay, az)                                                                            \
     mix(mix(mix(V(ax, ay, az), V(ax + 1, ay, az), wx),                                             \
             mix(V(ax, ay + 1, az), V(ax + 1, ay + 1, az), wx), wy),                                \
@@ -428,7 +459,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
         if (kl_any(work)) {
             const kl_point at = kl_point_at(n, ux, uy, uz); // the data's and g's
+#ifdef KL_KEEP_CENTRE
+            lanef centre[8];
+            const lanef f = kl_blend_data_keep(volume, &at, centre);
+#else
             const lanef f = kl_ray_data(volume, n, &at);
+#endif
             // M4: the transfer table at f.
             const int size = p.dims.w;
             const lanef x = clamp(f, 0.0f, 1.0f) * (float)(size - 1);
@@ -530,7 +566,11 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     // trilinear sample, times 1 / (2 s); an undefined normal gives k_a + k_d and
                     // no specular.
                     lanef gx, gy, gz;
-                    kl_ray_gradient(volume, n, cue, vx, vy, vz, shade, &gx, &gy, &gz);
+#ifdef KL_KEEP_CENTRE
+                    kl_ray_gradient(volume, n, cue, centre, vx, vy, vz, shade, &gx, &gy, &gz);
+#else
+                    kl_ray_gradient(volume, n, cue, 0, vx, vy, vz, shade, &gx, &gy, &gz);
+#endif
                     gx *= 0.5f * p.invSpacing.x;
                     gy *= 0.5f * p.invSpacing.y;
                     gz *= 0.5f * p.invSpacing.z;

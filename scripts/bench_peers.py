@@ -3,7 +3,9 @@
 
 Renders the volume keylight renders, with its transfer function, camera and image size, by
   cpu          VTK's fixed-point CPU ray caster (vtkFixedPointVolumeRayCastMapper, Phong shading,
-               no shadows): ParaView's "Ray Cast Only" volume mapper;
+               no shadows): ParaView's "Ray Cast Only" volume mapper, on every core;
+  cpu_1thread  the same mapper on one thread: what pvbatch gives (it caps VTK's threads at 1,
+               one per MPI rank);
   gpu_shadows  VTK's GPU ray caster (vtkGPUVolumeRayCastMapper) with volumetric shadows
                (SetVolumetricScatteringBlending / SetGlobalIlluminationReach, VTK >= 9.2, e.g.
                ParaView 5.11's pvbatch), on whatever OpenGL there is (Mesa llvmpipe here);
@@ -127,8 +129,8 @@ def main():
     a = parse_args()
     peers = [p for p in a.peers.split(",") if p]
     for p in peers:
-        if p not in ("cpu", "gpu_shadows"):
-            fail("--peers: unknown peer '%s'; expected cpu, gpu_shadows" % p)
+        if p not in ("cpu", "cpu_1thread", "gpu_shadows"):
+            fail("--peers: unknown peer '%s'; expected cpu, cpu_1thread, gpu_shadows" % p)
 
     from vtkmodules.vtkCommonCore import vtkMultiThreader, vtkVersion
     from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
@@ -190,9 +192,9 @@ def main():
     for peer in peers:
         entry = {"supported": True}
         result["peers"][peer] = entry
-        if peer == "cpu":
+        if peer in ("cpu", "cpu_1thread"):
             mapper = vtkFixedPointVolumeRayCastMapper()
-            mapper.SetNumberOfThreads(threads)
+            mapper.SetNumberOfThreads(threads if peer == "cpu" else 1)
             entry["mapper"] = "vtkFixedPointVolumeRayCastMapper"
             entry["settings"] = "Phong (ka kd ks n = %g %g %g %g) with a headlight, no shadows" % \
                 tuple(a.fill)
@@ -227,7 +229,7 @@ def main():
         ren.AddVolume(volume)
         ren.AutomaticLightCreationOff()
         light = vtkLight()
-        if peer == "cpu":  # keylight's fill light sits at the eye
+        if peer != "gpu_shadows":  # keylight's fill light sits at the eye
             light.SetLightTypeToHeadlight()
         else:  # the key light, directional: it travels along --key-light
             d = a.key_light
