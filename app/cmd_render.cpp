@@ -343,6 +343,7 @@ void runRender(const RenderOptions& given) {
                            o.cmd->count("--shape-storage") > 0 || o.cmd->count("--light-scale") > 0;
         MemoryDemand demand = memoryDemand(volume.dims, ctx->usesImages(), frames);
         demand.lanes = !o.noLanes;
+        demand.sliceCopies = sliceCopyAxes(volume.dims, volume.spacing, volume.orientation, frames);
         if (typed)
             if (const auto format = typedDataFormat(typed->type, volume.windowLo, volume.windowHi,
                                                     ctx->usesImages()))

@@ -117,6 +117,43 @@ MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<Render
     return d;
 }
 
+int sliceCopyAxes(glm::ivec3 dims, glm::dvec3 spacing, const glm::dmat3& orientation,
+                  const std::vector<RenderParams>& frames) {
+    int axes = 0;
+    for (const RenderParams& p : frames) {
+        if (!cuesOf(p.mode).lightVolume)
+            continue;
+        KeyLight boxLight = p.keyLight;
+        const auto unit = unitDirection(p.keyLight.direction);
+        if (!unit)
+            continue; // the render itself says why
+        boxLight.direction = glm::transpose(orientation) * *unit;
+        std::vector<SweepPlan> plans =
+            planSweeps(dims, spacing, boxLight, p.light, kTransferTableSize);
+        setLightStrides(plans, sweepStrides(plans));
+        for (const SweepPlan& plan : plans)
+            if (plan.axisU != 0)
+                axes |= 1 << plan.axisU;
+    }
+    return axes;
+}
+
+// The data copy the scale-1 sweeps read, named by MemoryDemand::sliceCopies.
+static std::string sliceCopyName(int copies) {
+    switch (copies) {
+    case 2:
+        return "data volume, y-fastest copy (light sweeps with rows along y)";
+    case 4:
+        return "data volume, z-fastest copy (light sweeps with rows along z)";
+    case 6:
+        return "data volume, y- then z-fastest copy (one at a time; sweeps with rows along y, z)";
+    case 0:
+        return "data volume, y- or z-fastest copy (room only: these sweeps read the data itself)";
+    default:
+        return "data volume, y- or z-fastest copy (light sweeps with rows along y or z)";
+    }
+}
+
 MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
     MemoryPlan plan;
     plan.choice = choice;
@@ -154,9 +191,8 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
                      (LightPropagationKernels::kRingSlots + 1) *
                          std::uint64_t(LightPropagationKernels::slotBytes(m)),
                      choice.keepFloat);
-        if (!d.images && m == d.dims) // scale 1 on buffers: sweeps along x read a y-fastest copy
-            sweep +=
-                add("data volume, y-fastest copy (light sweeps along x)", n * db, choice.keepFloat);
+        if (!d.images && m == d.dims) // scale 1 on buffers: sweeps with u = y or z read a copy
+            sweep += add(sliceCopyName(d.sliceCopies), n * db, choice.keepFloat);
         else if (!d.images && d.lanes) // other scales: a chunk of planes along x, per sweep
             sweep += add("data planes along x, y fastest (light sweeps along x; scratch)",
                          std::uint64_t(LightPropagationKernels::chunkPlanes(d.dims.x, db)) *

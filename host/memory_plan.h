@@ -68,8 +68,20 @@ struct MemoryDemand {
     /// lane shape filter writes half or 8-bit g itself, with no float g; light scales other than
     /// 1 read chunks of data planes along x.
     bool lanes = true;
+    /// The copies of the data with y (bit 1) or z (bit 2) fastest that the light sweeps at light
+    /// scale 1 on buffers read (sliceCopyAxes); 0: none (the sweeps read the data itself), -1:
+    /// not known. Either copy is the data's size, one at a time, and the plan keeps its room in
+    /// every case (a later light may need it): only the entry's name depends on this.
+    int sliceCopies = -1;
 };
 MemoryDemand memoryDemand(glm::ivec3 dims, bool images, const std::vector<RenderParams>& frames);
+
+/// MemoryDemand::sliceCopies for a volume (its grid, spacing and index-to-world orientation) and
+/// the frames: Renderer::ensureLight's rule, the sweeps of each light frame's key light
+/// (planSweeps) in the layout that follows them (sweepStrides, setLightStrides); a sweep whose
+/// rows u run along y or z reads the copy with u fastest.
+int sliceCopyAxes(glm::ivec3 dims, glm::dvec3 spacing, const glm::dmat3& orientation,
+                  const std::vector<RenderParams>& frames);
 
 struct MemoryPlan {
     struct Entry {

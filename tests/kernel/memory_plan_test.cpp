@@ -210,3 +210,47 @@ TEST_CASE("--storage auto: a coarser light only with 8-bit g and light, within 4
     CHECK(chosen->peak <= std::uint64_t(3.6 * double(voxelBytes))); // room for the process
     CHECK(chosen->resident <= 3 * voxelBytes);
 }
+
+TEST_CASE("the memory plan names the data copy the scale-1 light sweeps read", "[memory]") {
+    // docs/model.md "Layout of the light volume": a sweep reads its slices with rows along u, the
+    // data itself for u = x, else a copy with u fastest. A single x-sweep and an xz blend read
+    // the y-fastest copy, an xy blend the z-fastest one (the blend turns u to the third axis), a
+    // z-sweep the data itself.
+    const glm::ivec3 dims{32, 24, 20};
+    auto copies = [&](glm::dvec3 direction) {
+        RenderParams p;
+        p.mode = Mode::GI_L_O;
+        p.keyLight.direction = direction;
+        return sliceCopyAxes(dims, {1, 1, 1}, glm::dmat3(1.0), {p});
+    };
+    CHECK(copies({-1, 0, 0}) == 2);
+    CHECK(copies({-1, 0, -0.9}) == 2);
+    CHECK(copies({-1, -0.9, 0}) == 4);
+    CHECK(copies({0, 0, -1}) == 0);
+    // An oblique orientation turns the world light into the box's frame first: world +z is the
+    // box's x here.
+    const glm::dmat3 zToX(glm::dvec3(0, 0, 1), glm::dvec3(0, 1, 0), glm::dvec3(-1, 0, 0));
+    RenderParams p;
+    p.mode = Mode::GI_L_O;
+    p.keyLight.direction = {0, 0, -1};
+    CHECK(sliceCopyAxes(dims, {1, 1, 1}, zToX, {p}) == 2);
+    p.mode = Mode::Local; // no light volume, no copy
+    CHECK(sliceCopyAxes(dims, {1, 1, 1}, glm::dmat3(1.0), {p}) == 0);
+
+    MemoryDemand d = memoryDemand(dims, false, {RenderParams{}});
+    const StorageChoice c{Storage::Float, Storage::Float, 1.0, true};
+    auto copyEntry = [&](int sliceCopies) {
+        d.sliceCopies = sliceCopies;
+        for (const auto& e : planMemory(d, c).entries)
+            if (e.what.find("data volume, ") == 0)
+                return e;
+        return MemoryPlan::Entry{};
+    };
+    CHECK(copyEntry(2).what.find("y-fastest copy") != std::string::npos);
+    CHECK(copyEntry(4).what.find("z-fastest copy") != std::string::npos);
+    CHECK(copyEntry(6).what.find("y- then z-fastest") != std::string::npos);
+    CHECK(copyEntry(-1).what.find("y- or z-fastest") != std::string::npos);
+    // The room is the same whichever copy it is.
+    CHECK(copyEntry(0).bytes == copyEntry(2).bytes);
+    CHECK(copyEntry(4).bytes == std::uint64_t(dims.x) * dims.y * dims.z * 4);
+}
