@@ -48,8 +48,8 @@ class RaycastKernel {
 public:
     /// Rays per work-item on CPU devices (KL_LANES; 1 is the GPU form).
     static constexpr int kCpuLanes = 8;
-    /// lanes: rays per work-item, 1 (any sampling, any volume size) or 4, 8, 16 (buffer
-    /// sampling, fewer than 2^31 voxels and light values).
+    /// lanes: rays per work-item, 1 (any sampling) or 4, 8, 16 (buffer sampling; at 2^31
+    /// voxels or light values and more, the Renderer compiles them with KL_INDEX64).
     /// dataOptions: the data's stored type (host/device_data.h; empty: float f).
     RaycastKernel(ClContext& ctx, Mode mode, bool orthographic, bool skipEmpty,
                   StorageOptions storage = {}, int lanes = 1,
