@@ -8,6 +8,7 @@
 #include "host/device.h"
 #include "host/light_volume.h"
 #include "host/memory_plan.h"
+#include "host/preintegration.h"
 #include "host/raycast.h"
 #include "host/shape_volume.h"
 
@@ -516,6 +517,10 @@ private:
                                                                   {"image", pixels * 16}};
         if (cues.object)
             parts.push_back({"g volume", voxels * 4});
+        if (params_.integration == Integration::Preintegrated)
+            parts.push_back({"pre-integration table", std::size_t(kSegmentTableSize) *
+                                                          kSegmentTableSize * kSegmentEntryFloats *
+                                                          sizeof(float)});
         if (cues.lightVolume) {
             parts.push_back({"light volume", voxels * 16});
             parts.push_back({"light ring", LightPropagationKernels::kRingSlots * slot});
@@ -735,14 +740,24 @@ private:
         p.lightDims = {{local_.x, local_.y, local_.z, 0}};
         p.background = {{0.0f, 0.0f, 0.0f, 0.0f}};
         p.march.s[2] = 0.0f; // no early termination: a part cannot know the light in front of it
-        p.part = {{float(part_.slab.z0), float(part_.slab.z1), float(part_.slab.lo), 0.0f}};
+        p.part = {{float(part_.slab.z0), float(part_.slab.z1), float(part_.slab.lo),
+                   float(part_.dims.z)}};
         // Rays in lanes on CPU devices, as the Renderer casts them (a part is far below 2^31
         // voxels).
         const int lanes = job_.lanes && !ctx_->info().isGpu ? RaycastKernel::kCpuLanes : 1;
-        cl::Kernel kernel = ctx_->programs().kernel(
-            "raycast.cl", "raycast",
-            raycastOptions(rp.mode, rp.camera.orthographic, false, false, {}, lanes) +
-                " -DKL_PART");
+        cl::Kernel kernel =
+            ctx_->programs().kernel("raycast.cl", "raycast",
+                                    raycastOptions(rp.mode, rp.camera.orthographic, false, false,
+                                                   {}, lanes, rp.integration) +
+                                        " -DKL_PART");
+        // Pre-integration: the table of the Renderer (host/preintegration.h), built per rank.
+        cl::Buffer segments = dummy_;
+        if (rp.integration == Integration::Preintegrated) {
+            const std::vector<float> table = segmentTable(table_, kSegmentTableSize, rp.stepScale);
+            segments = allocate(table.size() * sizeof(float), "the pre-integration table");
+            upload(segments, table.data(), table.size() * sizeof(float));
+            p.segments = {{kSegmentTableSize, 0, 0, 0}};
+        }
         const std::size_t count = std::size_t(rp.width) * std::size_t(rp.height);
         cl::Buffer image = allocate(count * sizeof(cl_float4), "its image");
         withClErrors("raycast arguments", [&] {
@@ -753,7 +768,7 @@ private:
             kernel.setArg(4, dummy_);
             kernel.setArg(5, image);
             kernel.setArg(6, p);
-            kernel.setArg(7, dummy_); // the pre-integration table: unread with Riemann sums
+            kernel.setArg(7, segments); // unread with Riemann sums
         });
         if (lanes > 1)
             ctx_->enqueue("raycast", kernel, cl::NDRange((rp.width + lanes - 1) / lanes, rp.height),
@@ -871,9 +886,15 @@ void renderDistributed(const DistributedJob& job) {
                          "grid, split with it)");
     if (rp.lightStorage != Storage::Float || rp.shapeStorage != Storage::Float)
         throw InputError("--distributed: --light-storage and --shape-storage must be float");
-    if (rp.integration != Integration::Riemann)
-        throw InputError("--distributed: --integration must be riemann (a part's first segment "
-                         "would start at a sample of the part in front, not evaluated here)");
+    if (rp.integration == Integration::Preintegrated && rp.stepScale > kMaxPreintegratedStep) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "--distributed --integration preintegrated: --step %g is over %g (a "
+                      "segment across a slab boundary reads voxels up to step + 1 slices away, "
+                      "in the %d ghost layers)",
+                      rp.stepScale, kMaxPreintegratedStep, kGhost);
+        throw InputError(text);
+    }
     int provided = 0;
     MPI_Init_thread(nullptr, nullptr, MPI_THREAD_SINGLE, &provided);
     World w;

@@ -20,7 +20,8 @@
 //   without it).
 //   KL_PART (host/distributed.*): a rank's part of a distributed render: the box is the whole
 //   volume's (p.halfExtent), the grids are the rank's slab plus ghost layers starting at global
-//   voxel z = p.part.z, only samples with global u_z in [p.part.x, p.part.y) count, and the pixel
+//   voxel z = p.part.z, only samples with global u_z in [p.part.x, p.part.y) count (pre-
+//   integrated: segments whose centroid has; p.part.w: the global slice count), and the pixel
 //   is premultiplied (rgb, 1 - T) for IceT's blend (the host sets background 0, no termination).
 //   KL_DATA_UINT8 / KL_DATA_UINT16 / KL_DATA_INT16: the data in its file's type (data.clh).
 // With KL_LANES 1 the grids are sampled through sampling.clh and storage.clh (size_t indices, any
@@ -387,7 +388,13 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
         // exactly one part. u - an integer is exact, so the weights are the global ones.
         const lanef ug = (posz + h.z) * p.invSpacing.z;
         const lanef uz = ug - (float)p.part.z;
+#ifdef KL_PREINTEGRATED
+        // Every sample of the range carries f_b on; a segment counts where its centroid lies
+        // (below), so the segment into the slab is composited here with its f_b from in front.
+        lanei work = active;
+#else
         lanei work = active & (ug >= p.part.x) & (ug < p.part.y);
+#endif
 #else
         const lanef uz = (posz + h.z) * p.invSpacing.z;
         lanei work = active;
@@ -501,7 +508,15 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef qx = posx - back * dx, qy = posy - back * dy, qz = posz - back * dz;
                 const lanef vx = (qx + h.x) * p.invSpacing.x, vy = (qy + h.y) * p.invSpacing.y;
 #ifdef KL_PART
-                const lanef vz = (qz + h.z) * p.invSpacing.z - (float)p.part.z;
+                // The part holding the centroid's global u_z counts the segment (the first part
+                // also everything before the box, the last everything after): the same float in
+                // every rank, and the centroid moves monotonically along a ray, so each segment
+                // counts once and a part's segments are one run along the ray.
+                const lanef vg = (qz + h.z) * p.invSpacing.z;
+                const lanef vz = vg - (float)p.part.z;
+                const float za = p.part.x == 0.0f ? -INFINITY : p.part.x;
+                const float zb = p.part.y == p.part.w ? INFINITY : p.part.y;
+                alpha = select((lanef)(0.0f), alpha, (vg >= za) & (vg < zb));
 #else
                 const lanef vz = (qz + h.z) * p.invSpacing.z;
 #endif

@@ -52,6 +52,14 @@ keylight_distributed_test(nhdr-skip 4 nhdr --mode GI+O --light 0.2,0.1,1)
 keylight_distributed_test(eye-inside 3 raw --camera 10,2,1.6 --fov 50)
 # The built-in scene (generated on every rank, cropped), another up axis.
 keylight_distributed_test(scene 2 scene --up +y --light 0,-1,-0.5)
+# Pre-integration (docs/model.md "Distributed rendering"): a segment counts in the part that
+# holds its centroid, f_b carried from the sample in front of the slab; towards +z and -z across
+# 4 slabs at step 1 (GI+L+O: the cues at centroids next to the boundaries; from below with every
+# voxel visible, so the first segments of rays entering the bottom face lie before the box), and
+# at the largest step the ghost layers allow (3) with slabs along y.
+keylight_distributed_test(preintegrated 4 raw --split z --mode GI+L+O --integration preintegrated --step 1 --light 0.1,0.05,-1)
+keylight_distributed_test(preintegrated-up 3 raw --split z --mode GI+L+O --integration preintegrated --step 1 --light 0.2,0,1 --camera 30,-35,3.5 --window -60000,60000)
+keylight_distributed_test(preintegrated-step3 3 raw --split y --mode GI+O --integration preintegrated --step 3 --light 0.3,1,0.2)
 
 # Failures: the last rank's slices missing from the file (only it fails: one message, every
 # rank ends, no hang, no image); too many ranks for the slices and a device that does not exist
@@ -70,3 +78,6 @@ set_tests_properties(distributed_fail-memory_np3 PROPERTIES ENVIRONMENT "FAIL_EX
 keylight_distributed_test(fail-memory-all 2 nrrd --memory-limit 2M)
 set_tests_properties(distributed_fail-memory-all_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=rank 0 of 2: out of memory: .*memory limit of 2.0 MiB")
 keylight_distributed_test(fail-no-launcher 1 raw)
+# Pre-integration beyond the ghost layers' reach: refused before MPI starts, on every rank.
+keylight_distributed_test(refuse-preintegrated-step 2 raw --integration preintegrated --step 3.5)
+set_tests_properties(distributed_refuse-preintegrated-step_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=--step 3.5 is over 3")

@@ -44,6 +44,16 @@ if [ "$name" = fail-no-launcher ]; then # --distributed outside mpirun: a messag
     [ $rc -eq 1 ] && grep -q "mpirun" <<<"$out" && [ ! -e "$work/d.pfm" ] && { echo PASS; exit 0; }
     echo "FAIL: expected exit 1 and a message naming mpirun (rc $rc)"; exit 1
 fi
+if [[ "$name" == refuse-* ]]; then # refused by every rank before MPI starts: a message, no image
+    out=$(timeout 60 "${mpi[@]}" "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" --distributed "$@" 2>&1)
+    rc=$?
+    echo "$out"
+    if [ $rc -ne 0 ] && [ $rc -ne 124 ] && grep -q -e "${FAIL_EXPECT:?}" <<<"$out" && [ ! -e "$work/d.pfm" ]; then
+        echo PASS; exit 0
+    fi
+    echo "FAIL: expected a non-zero exit, a message matching '$FAIL_EXPECT' and no image (rc $rc)"
+    exit 1
+fi
 if [[ "$name" == fail-* ]]; then # a rank cannot read its part: one message, every rank ends
     run=("${mpi[@]}" "$keylight" render "${input[@]}" "${common[@]}" -o "$work/d.pfm" --distributed "$@")
     if [ "$name" = fail-memory ]; then # only the last rank has a memory limit (MPMD)
