@@ -73,9 +73,10 @@ void addBenchCommand(CLI::App& app) {
         "--only", f->only,
         "Comma-separated parts: table1,latency,error,scaling,ceiling,storage,popping,peers "
         "(default all)");
-    cmd->add_option("--integration", f->integration,
-                    "Ray integration of Table 1's frames: riemann or preintegrated (the error "
-                    "part measures both)")
+    cmd->add_option(
+           "--integration", f->integration,
+           "Ray integration of Table 1's frames: riemann, preintegrated or split (the error "
+           "part measures all three)")
         ->capture_default_str();
     f->deviceFlags.add(*cmd);
     cmd->callback([f] { runBench(*f); });

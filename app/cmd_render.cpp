@@ -475,9 +475,10 @@ void addRenderCommand(CLI::App& app) {
                     "min..max)")
         ->capture_default_str();
     cmd->add_option("--integration", o->integration,
-                    "Ray integration: riemann (one classified sample per step) or preintegrated "
+                    "Ray integration: riemann (one classified sample per step), preintegrated "
                     "(the segment between samples with self-attenuation, cues at its opacity "
-                    "centroid: METHOD M24 extended, docs/model.md)")
+                    "centroid: METHOD M24 extended, docs/model.md) or split (the same through "
+                    "the data at each segment's midpoint, S per half)")
         ->capture_default_str();
     cmd->add_option("--window", o->window,
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255 unless it "

@@ -76,14 +76,21 @@ std::optional<Storage> parseStorage(const std::string& name) {
 }
 
 const char* integrationName(Integration integration) {
-    return integration == Integration::Preintegrated ? "preintegrated" : "riemann";
+    switch (integration) {
+    case Integration::Preintegrated:
+        return "preintegrated";
+    case Integration::Split:
+        return "split";
+    default:
+        return "riemann";
+    }
 }
 
 std::optional<Integration> parseIntegration(const std::string& name) {
     std::string key = name;
     std::transform(key.begin(), key.end(), key.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
-    for (Integration i : {Integration::Riemann, Integration::Preintegrated})
+    for (Integration i : {Integration::Riemann, Integration::Preintegrated, Integration::Split})
         if (key == integrationName(i))
             return i;
     return std::nullopt;

@@ -43,10 +43,11 @@ const std::vector<Storage>& allStorages();
 
 /// How the ray cast integrates the transfer function between samples.
 enum class Integration {
-    Riemann,      ///< one classified sample per step (M21)
-    Preintegrated ///< the segment between two samples, f linear in between (M24)
+    Riemann,       ///< one classified sample per step (M21)
+    Preintegrated, ///< the segment between two samples, f linear in between (M24)
+    Split ///< the segment through the data at its midpoint: two pre-integrated halves, S per half
 };
-const char* integrationName(Integration integration); ///< "riemann", "preintegrated"
+const char* integrationName(Integration integration); ///< "riemann", "preintegrated", "split"
 std::optional<Integration> parseIntegration(const std::string& name); ///< any case
 
 /// World axis used as "up" by the orbit camera.

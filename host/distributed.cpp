@@ -517,7 +517,7 @@ private:
                                                                   {"image", pixels * 16}};
         if (cues.object)
             parts.push_back({"g volume", voxels * 4});
-        if (params_.integration == Integration::Preintegrated)
+        if (params_.integration != Integration::Riemann)
             parts.push_back({"pre-integration table", std::size_t(kSegmentTableSize) *
                                                           kSegmentTableSize * kSegmentEntryFloats *
                                                           sizeof(float)});
@@ -752,8 +752,9 @@ private:
                                         " -DKL_PART");
         // Pre-integration: the table of the Renderer (host/preintegration.h), built per rank.
         cl::Buffer segments = dummy_;
-        if (rp.integration == Integration::Preintegrated) {
-            const std::vector<float> table = segmentTable(table_, kSegmentTableSize, rp.stepScale);
+        if (rp.integration != Integration::Riemann) {
+            const std::vector<float> table = segmentTable(
+                table_, kSegmentTableSize, segmentLengthRatio(rp.integration, rp.stepScale));
             segments = allocate(table.size() * sizeof(float), "the pre-integration table");
             upload(segments, table.data(), table.size() * sizeof(float));
             p.segments = {{kSegmentTableSize, 0, 0, 0}};
@@ -886,13 +887,16 @@ void renderDistributed(const DistributedJob& job) {
                          "grid, split with it)");
     if (rp.lightStorage != Storage::Float || rp.shapeStorage != Storage::Float)
         throw InputError("--distributed: --light-storage and --shape-storage must be float");
-    if (rp.integration == Integration::Preintegrated && rp.stepScale > kMaxPreintegratedStep) {
+    const double maxStep =
+        rp.integration == Integration::Split ? kMaxSplitStep : kMaxPreintegratedStep;
+    if (rp.integration != Integration::Riemann && rp.stepScale > maxStep) {
         char text[256];
         std::snprintf(text, sizeof text,
-                      "--distributed --integration preintegrated: --step %g is over %g (a "
-                      "segment across a slab boundary reads voxels up to step + 1 slices away, "
-                      "in the %d ghost layers)",
-                      rp.stepScale, kMaxPreintegratedStep, kGhost);
+                      "--distributed --integration %s: --step %g is over %g (a segment across a "
+                      "slab boundary reads voxels up to step + 1 slices away%s)",
+                      integrationName(rp.integration), rp.stepScale, maxStep,
+                      rp.integration == Integration::Split ? ", g exact on 3 ghost layers"
+                                                           : ", within the 4 ghost layers");
         throw InputError(text);
     }
     int provided = 0;

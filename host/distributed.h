@@ -37,9 +37,13 @@ struct DistributedJob {
 /// (bilinear corners of taps up to 1 + 1/rho0 cells away) plus the row the ray cast reads.
 constexpr int kGhost = 4;
 /// The largest step (Delta / Delta0) of a pre-integrated distributed render: a segment counts in
-/// the part that holds its centroid, and its ends lie up to step * Delta0 / s_z <= step slices
-/// from it, their trilinear corners one more: kGhost - 1 (docs/model.md "Distributed rendering").
+/// the part that holds its centroid, and its ends, where f is sampled, lie up to
+/// step * Delta0 / s_z <= step slices from it, their trilinear corners one more: kGhost - 1
+/// (docs/model.md "Distributed rendering").
 constexpr double kMaxPreintegratedStep = kGhost - 1;
+/// The same for Integration::Split, which samples g at the ends too, exact on kGhost - 1 ghost
+/// layers: kGhost - 2.
+constexpr double kMaxSplitStep = kGhost - 2;
 
 /// Rank r's part of nz slices: own slices [z0, z1) (balanced, the first nz % ranks get one
 /// more), read with ghosts [lo, hi) = [max(0, z0 - ghost), min(nz, z1 + ghost)).

@@ -201,4 +201,8 @@ std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, doub
     return out;
 }
 
+double segmentLengthRatio(Integration integration, double stepScale) {
+    return integration == Integration::Split ? 0.5 * stepScale : stepScale;
+}
+
 } // namespace keylight

@@ -3,6 +3,8 @@
 // self-attenuated segment colour and the opacity centroid where the cues are sampled) that the
 // ray cast reads with KL_PREINTEGRATED: n x n entries over (f_b, f_e) for one step, built from
 // prefix integrals of the transfer table whenever the transfer function or the step changes.
+#include "common/params.h"
+
 #include <glm/glm.hpp>
 #include <vector>
 
@@ -30,6 +32,10 @@ constexpr int kSegmentSubdivisions = 8;
 /// by alpha_seg.
 std::vector<float> segmentTable(const std::vector<glm::vec4>& transferTable, int n,
                                 double lengthRatio, int subdivisions = kSegmentSubdivisions);
+
+/// The length ratio Delta / Delta0 of the table an integration reads at a step: the step itself,
+/// or half of it for Integration::Split (a segment's two halves).
+double segmentLengthRatio(Integration integration, double stepScale);
 
 /// The opacity centroid of a segment of constant kappa and optical depth tau in (0, inf):
 /// integral of s d alpha / alpha = 1 / tau - exp(-tau) / (1 - exp(-tau)), 1/2 as tau -> 0.

@@ -138,8 +138,10 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_USE_IMAGES";
     if (skipEmpty)
         options += " -DKL_SKIP_EMPTY";
-    if (integration == Integration::Preintegrated)
+    if (integration != Integration::Riemann)
         options += " -DKL_PREINTEGRATED";
+    if (integration == Integration::Split)
+        options += " -DKL_SPLIT";
     if (!dataOptions.empty())
         options += " " + dataOptions;
     return options;

@@ -409,10 +409,10 @@ Image Renderer::render(const RenderParams& params) {
                      shapeWindow_.value_or(ByteWindow{}), ctx_->usesImages());
     setVisibleBounds(rp, occupancy_.dims, occupancy_.voxelLo, occupancy_.voxelHi, occupancy_.any,
                      spacing_, dims_);
-    const bool preintegrated = params.integration == Integration::Preintegrated;
+    const bool preintegrated = params.integration != Integration::Riemann;
     const cl::Buffer* segments = &dummyBuffer_;
     if (preintegrated) {
-        segments = &ensureSegments(params.stepScale);
+        segments = &ensureSegments(segmentLengthRatio(params.integration, params.stepScale));
         rp.segments = {{kSegmentTableSize, 0, 0, 0}};
     }
     const std::size_t bytes = std::size_t(params.width) * params.height * sizeof(cl_float4);

@@ -341,6 +341,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     // f at sample i - 1 where havePrev; the first sample of a ray (i = 0) is a constant segment.
     lanef fPrev = 0.0f;
     lanei havePrev = 0;
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+    lanef gPrev = 0.0f; // g at sample i - 1 where havePrev
+#endif
 #ifdef KL_SKIP_EMPTY
     // Sample i - 1 lies in an empty brick (or before the visible box): a segment between two
     // such samples is transparent (host/empty_space.h), one from a visible sample is not.
@@ -446,6 +449,74 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifndef KL_PREINTEGRATED
             const lanei shade = work & (alphaTf > 0.0f); // transparent: adds nothing
 #else
+#ifdef KL_SPLIT
+            // docs/model.md "Pre-integrated segments": the segment from sample i - 1 to i is two
+            // halves through the data at its midpoint, each read from the table of Delta / 2.
+            // f_b and g_b at the previous sample, carried, or sampled again after a leap; a
+            // ray's first segment is constant (f_b = f_m = f, g_b = g_m = g).
+            lanei hasPrev = havePrev;
+            lanef fb = fPrev;
+#ifdef KL_CUE_O
+            lanef gb = gPrev;
+            const lanef ge = kl_ray_shape(shape, n, &at, p.shapeDecode);
+#endif
+#ifdef KL_SKIP_EMPTY
+            const lanei refetch = work & !havePrev & (i > 0);
+            if (kl_any(refetch)) {
+                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
+                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
+                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
+                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
+#ifdef KL_CUE_O
+                gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), refetch);
+#endif
+            }
+            hasPrev = hasPrev | refetch;
+            prevEmpty = select(prevEmpty, !occupied, work);
+#endif
+            // The midpoint, half a step before the sample.
+            const lanef tm = t - 0.5f * step;
+#ifdef KL_PART
+            const lanef mz = (oz + tm * dz + h.z) * p.invSpacing.z - (float)p.part.z;
+#else
+            const lanef mz = (oz + tm * dz + h.z) * p.invSpacing.z;
+#endif
+            const kl_point atm = kl_point_at(n, (ox + tm * dx + h.x) * p.invSpacing.x,
+                                             (oy + tm * dy + h.y) * p.invSpacing.y, mz);
+            const lanef fm = select(f, kl_ray_data(volume, n, &atm), hasPrev);
+            fb = select(f, fb, hasPrev);
+#ifdef KL_CUE_O
+            const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), hasPrev);
+            gb = select(ge, gb, hasPrev);
+            gPrev = select(gPrev, ge, work);
+#endif
+            fPrev = select(fPrev, f, work);
+            havePrev = havePrev | work;
+            // (alpha c, alpha, alpha s) of each half, bilinear in the table: half 1 at
+            // (f_b, f_m), half 2 at (f_m, f_e = f). Where f_b = f_m = f the segment is constant:
+            // the plain sample's alpha and colour (M21), exactly.
+            const int ns = p.segments.x;
+            const lanef xb = clamp(fb, 0.0f, 1.0f) * (float)(ns - 1);
+            const lanef xm = clamp(fm, 0.0f, 1.0f) * (float)(ns - 1);
+            const lanef xe = clamp(f, 0.0f, 1.0f) * (float)(ns - 1);
+            const lanei ib = min(kl_convert_lanei(xb), ns - 2);
+            const lanei im = min(kl_convert_lanei(xm), ns - 2);
+            const lanei ie = min(kl_convert_lanei(xe), ns - 2);
+            const lanef wb = xb - kl_convert_lanef(ib), wm = xm - kl_convert_lanef(im);
+            const lanef we = xe - kl_convert_lanef(ie);
+            const lanei h10 = (ib * ns + im) * 5, h11 = h10 + ns * 5;
+            const lanei h20 = (im * ns + ie) * 5, h21 = h20 + ns * 5;
+#define KL_ENTRY(r0, r1, wr, wc, c)                                                                \
+    mix(mix(kl_gather(segments, (r0) + (c)), kl_gather(segments, (r0) + 5 + (c)), wc),             \
+        mix(kl_gather(segments, (r1) + (c)), kl_gather(segments, (r1) + 5 + (c)), wc), wr)
+#define KL_HALF1(c) KL_ENTRY(h10, h11, wb, wm, c)
+#define KL_HALF2(c) KL_ENTRY(h20, h21, wm, we, c)
+            const lanef alpha1 = KL_HALF1(3), alpha2 = KL_HALF2(3);
+            const lanei flat = (fb == fm) & (fm == f);
+            const lanei shade =
+                work & select((alpha1 > 0.0f) | (alpha2 > 0.0f), alphaTf > 0.0f, flat);
+#else
             // M24: f_b at the previous sample, carried, or sampled again after a leap.
             lanef fb = select(f, fPrev, havePrev);
 #ifdef KL_SKIP_EMPTY
@@ -478,6 +549,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             const lanei flat = fb == f;
             const lanei shade = work & select(aSeg > 0.0f, alphaTf > 0.0f, flat);
 #endif
+#endif
             if (kl_any(shade)) {
                 // M5 (transfer.clh's kl_log_transmittance, per lane).
                 lanef logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
@@ -485,6 +557,56 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
                 lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
 #ifdef KL_PREINTEGRATED
+#ifdef KL_SPLIT
+                // A constant segment: the plain sample's alpha; each half's centroid is
+                // 1 / tau_h - e^-tau_h / (1 - e^-tau_h) of its optical depth tau_h = tau / 2
+                // (host/preintegration.h constantCentroid), and the segment's
+                // 1 / tau - e^-tau / (1 - e^-tau).
+                const lanef tau = -logT, tauH = 0.5f * tau;
+                lanef centroid =
+                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                lanef s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
+                                  0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
+                lanef s2 = s1;
+                lanef alpha = -expm1(logT);
+                // Otherwise the halves: alpha = 1 - (1 - alpha_1)(1 - alpha_2), s_h = (alpha s)_h
+                // / alpha_h, the segment's centroid from both.
+                const lanei segment = shade & !flat;
+                const lanef a1 = select((lanef)(1.0f), alpha1, alpha1 > 0.0f);
+                const lanef a2 = select((lanef)(1.0f), alpha2, alpha2 > 0.0f);
+                s1 = select(s1, KL_HALF1(4) / a1, segment);
+                s2 = select(s2, KL_HALF2(4) / a2, segment);
+                const lanef behind = 1.0f - alpha1; // half 2 seen through half 1
+                const lanef aSeg = alpha1 + behind * alpha2;
+                const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
+                alpha = select(alpha, aSeg, segment);
+                centroid = select(
+                    centroid,
+                    0.5f * (KL_HALF1(4) + behind * (alpha2 + KL_HALF2(4))) * inv, segment);
+#ifdef KL_CUE_O
+                // S per half at the half's centroid, from g linear between the three points;
+                // a constant segment weighs them by its halves' alpha.
+                const lanef shape1 = clamp(gb + (gm - gb) * s1 + p.shading.x, 0.0f, 1.0f);
+                const lanef shape2 = clamp(gm + (ge - gm) * s2 + p.shading.x, 0.0f, 1.0f);
+                const lanef aH = -expm1(-tauH);
+                const lanef wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
+                lanef segS = mix(shape2, shape1, wH);
+                segS = select(segS, (lanef)(1.0f), segment);
+#else
+                const lanef shape1 = 1.0f, shape2 = 1.0f;
+#endif
+                // c_seg = (alpha c)_1 S_1 + (1 - alpha_1) (alpha c)_2 S_2, over alpha.
+                cr = select(cr, (KL_HALF1(0) * shape1 + behind * KL_HALF2(0) * shape2) * inv,
+                            segment);
+                cg = select(cg, (KL_HALF1(1) * shape1 + behind * KL_HALF2(1) * shape2) * inv,
+                            segment);
+                cb = select(cb, (KL_HALF1(2) * shape1 + behind * KL_HALF2(2) * shape2) * inv,
+                            segment);
+#undef KL_HALF2
+#undef KL_HALF1
+#undef KL_ENTRY
+#else
                 // A constant segment: the centroid 1 / tau - e^-tau / (1 - e^-tau) of its
                 // optical depth tau (host/preintegration.h constantCentroid).
                 const lanef tau = -logT;
@@ -503,6 +625,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     centroid = select(centroid, KL_SEGMENT(4) * inv, segment);
                 }
 #undef KL_SEGMENT
+#endif
                 // The cues at the segment's centroid, (1 - s_c) Delta before the sample.
                 const lanef back = select((lanef)(0.0f), (1.0f - centroid) * step, shade);
                 const lanef qx = posx - back * dx, qy = posy - back * dy, qz = posz - back * dz;
@@ -581,8 +704,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
 #ifdef KL_CUE_O
                 {
+#ifdef KL_SPLIT
+                    const lanef s = segS; // per half (above)
+#else
                     const lanef s =
                         clamp(kl_ray_shape(shape, n, cue, p.shapeDecode) + p.shading.x, 0.0f, 1.0f);
+#endif
                     cr *= s;
                     cg *= s;
                     cb *= s;

@@ -208,10 +208,16 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
     const double delta = params.stepScale * referenceStep;
     const double phaseFactor = phase(params.phaseG, glm::dot(scene.omega, -ray.direction));
     const bool preintegrated = params.integration == Integration::Preintegrated;
+    const bool split = params.integration == Integration::Split;
     glm::dvec3 colour(0.0);
     double transmittance = 1.0;
-    // M24: f at the previous sample; the first segment of a ray (no previous sample) is constant.
-    std::optional<double> previous;
+    auto shapeAt = [&](const glm::dvec3& x) {
+        return detail::trilinear<double>(
+            detail::trilinearCorners(scene.data, x),
+            [&](int a, int b, int c) { return scene.shape[scene.data.index(a, b, c)]; });
+    };
+    // Pre-integration: f (and g) at the previous sample.
+    std::optional<double> previous, previousShape;
     for (long k = 0;; ++k) {
         const double t = t0 + (double(k) + 0.5) * delta;
         if (!(t < t1))
@@ -224,13 +230,48 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
         const double f = detail::sampleScalar(scene.volume, scene.data, p);
         double alpha;
         glm::dvec3 c;
-        glm::dvec3 q = p; // where the cues are sampled
+        glm::dvec3 q = p;   // where the light and the fill light are sampled
+        double shade = 1.0; // S, where the object cue applies
+        bool shadeDone = false;
         if (preintegrated) {
             const Segment segment =
                 integrateSegment(scene.table, previous.value_or(f), f, delta / referenceStep);
             alpha = segment.alpha;
             c = segment.color;
             q = p - (1.0 - segment.centroid) * delta * ray.direction;
+        } else if (split) {
+            // docs/model.md "Pre-integrated segments": the segment from x_{k-1} to x_k is two
+            // halves through the data at its midpoint x_m, each pre-integrated over Delta / 2;
+            // S per half at the half's centroid, from g linear between the three points; the
+            // light and the fill light once, at the segment's opacity centroid.
+            // A ray's first segment (no previous sample) is constant: f_b = f_m = f_e.
+            const glm::dvec3 pm = p - 0.5 * delta * ray.direction;
+            const double fm = previous ? detail::sampleScalar(scene.volume, scene.data, pm) : f;
+            const double fb = previous.value_or(f);
+            const double half = 0.5 * delta / referenceStep;
+            const Segment h1 = integrateSegment(scene.table, fb, fm, half);
+            const Segment h2 = integrateSegment(scene.table, fm, f, half);
+            alpha = 1.0 - (1.0 - h1.alpha) * (1.0 - h2.alpha);
+            const double w1 = h1.alpha, w2 = (1.0 - h1.alpha) * h2.alpha;
+            if (!(alpha > 0.0)) {
+                previous = f;
+                if (scene.cues.object)
+                    previousShape = shapeAt(p);
+                continue;
+            }
+            double s1 = 1.0, s2 = 1.0;
+            if (scene.cues.object) {
+                const double ge = shapeAt(p), gm = previous ? shapeAt(pm) : ge;
+                const double gb = previous ? previousShape.value() : ge;
+                previousShape = ge;
+                s1 = std::clamp(gb + (gm - gb) * h1.centroid + params.c, 0.0, 1.0);
+                s2 = std::clamp(gm + (ge - gm) * h2.centroid + params.c, 0.0, 1.0);
+                shadeDone = true;
+            }
+            c = (w1 * s1 * h1.color + w2 * s2 * h2.color) / alpha;
+            const double centroid =
+                (w1 * 0.5 * h1.centroid + w2 * (0.5 + 0.5 * h2.centroid)) / alpha;
+            q = p - (1.0 - centroid) * delta * ray.direction;
         } else {
             const detail::Classification m = detail::classify(scene.table, f);
             alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
@@ -249,12 +290,9 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
         }
         if (scene.cues.local)
             c *= localLight(scene, q, fillPosition, ray.direction);
-        if (scene.cues.object) {
-            const double g = detail::trilinear<double>(
-                detail::trilinearCorners(scene.data, q),
-                [&](int x, int y, int z) { return scene.shape[scene.data.index(x, y, z)]; });
-            c *= std::clamp(g + params.c, 0.0, 1.0); // M8
-        }
+        if (scene.cues.object && !shadeDone)
+            shade = std::clamp(shapeAt(q) + params.c, 0.0, 1.0); // M8
+        c *= shade;
 
         colour += transmittance * alpha * c;
         transmittance *= 1.0 - alpha;

@@ -936,11 +936,16 @@ private:
                 p.light.scale = value;
         }
         sliderD("step", p.stepScale, 0.125, 4.0, "%.3f", true);
-        bool preintegrated = p.integration == Integration::Preintegrated;
-        if (ImGui::Checkbox("pre-integrated", &preintegrated))
-            p.integration = preintegrated ? Integration::Preintegrated : Integration::Riemann;
+        ImGui::Text("integration");
+        for (Integration i :
+             {Integration::Riemann, Integration::Preintegrated, Integration::Split}) {
+            ImGui::SameLine();
+            if (ImGui::RadioButton(integrationName(i), p.integration == i))
+                p.integration = i;
+        }
         if (ImGui::IsItemHovered())
-            ImGui::SetTooltip("integrate the transfer function between samples (METHOD M24)");
+            ImGui::SetTooltip("preintegrated: the transfer function between samples (METHOD M24); "
+                              "split: through the data at the segment's midpoint");
         double bg[3] = {p.background.x, p.background.y, p.background.z};
         float bgf[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
         if (ImGui::ColorEdit3("background", bgf))

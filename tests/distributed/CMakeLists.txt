@@ -56,10 +56,14 @@ keylight_distributed_test(scene 2 scene --up +y --light 0,-1,-0.5)
 # holds its centroid, f_b carried from the sample in front of the slab; towards +z and -z across
 # 4 slabs at step 1 (GI+L+O: the cues at centroids next to the boundaries; from below with every
 # voxel visible, so the first segments of rays entering the bottom face lie before the box), and
-# at the largest step the ghost layers allow (3) with slabs along y.
+# at the largest step the ghost layers allow (3; split, which reads g at the segments' ends: 2)
+# with slabs along y.
 keylight_distributed_test(preintegrated 4 raw --split z --mode GI+L+O --integration preintegrated --step 1 --light 0.1,0.05,-1)
 keylight_distributed_test(preintegrated-up 3 raw --split z --mode GI+L+O --integration preintegrated --step 1 --light 0.2,0,1 --camera 30,-35,3.5 --window -60000,60000)
 keylight_distributed_test(preintegrated-step3 3 raw --split y --mode GI+O --integration preintegrated --step 3 --light 0.3,1,0.2)
+keylight_distributed_test(split 4 raw --split z --mode GI+L+O --integration split --step 1 --light 0.1,0.05,-1)
+keylight_distributed_test(split-up 3 raw --split z --mode GI+L+O --integration split --step 1 --light 0.2,0,1 --camera 30,-35,3.5 --window -60000,60000)
+keylight_distributed_test(split-step2 3 raw --split y --mode GI+O --integration split --step 2 --light 0.3,1,0.2)
 
 # Failures: the last rank's slices missing from the file (only it fails: one message, every
 # rank ends, no hang, no image); too many ranks for the slices and a device that does not exist
@@ -80,4 +84,6 @@ set_tests_properties(distributed_fail-memory-all_np2 PROPERTIES ENVIRONMENT "FAI
 keylight_distributed_test(fail-no-launcher 1 raw)
 # Pre-integration beyond the ghost layers' reach: refused before MPI starts, on every rank.
 keylight_distributed_test(refuse-preintegrated-step 2 raw --integration preintegrated --step 3.5)
-set_tests_properties(distributed_refuse-preintegrated-step_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=--step 3.5 is over 3")
+set_tests_properties(distributed_refuse-preintegrated-step_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=preintegrated: --step 3.5 is over 3")
+keylight_distributed_test(refuse-split-step 2 raw --integration split --step 2.5)
+set_tests_properties(distributed_refuse-split-step_np2 PROPERTIES ENVIRONMENT "FAIL_EXPECT=split: --step 2.5 is over 2")

@@ -36,7 +36,9 @@ void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p,
         raw ? Renderer(test::testContext(), v, *raw, tf) : Renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     p.earlyTermination = 0.0; // the reference never terminates early (M21)
-    const bool pre = p.integration == Integration::Preintegrated;
+    const std::string pre = p.integration == Integration::Riemann
+                                ? ""
+                                : std::string(" ") + integrationName(p.integration);
     for (Mode mode : modes) {
         p.mode = mode;
         const Image gpu = renderer.render(p);
@@ -44,12 +46,11 @@ void compareModes(const Volume& v, const TransferFunction& tf, RenderParams p,
         const DiffMetrics m = compareImages(gpu, ref);
         std::printf("%-24s %-7s %s%s [%s] psnr %7.2f dB  max abs %.3g  mean abs %.3g\n",
                     v.name.c_str(), modeName(mode), p.camera.orthographic ? "ortho" : "persp",
-                    pre ? " pre-integrated" : "", test::testVariant().name().c_str(), m.psnr,
-                    m.maxAbs, m.meanAbs);
-        INFO(v.name << " " << modeName(mode) << (pre ? " pre-integrated" : "") << ": psnr "
-                    << m.psnr << " max abs " << m.maxAbs);
+                    pre.c_str(), test::testVariant().name().c_str(), m.psnr, m.maxAbs, m.meanAbs);
+        INFO(v.name << " " << modeName(mode) << pre << ": psnr " << m.psnr << " max abs "
+                    << m.maxAbs);
         CHECK(m.psnr >= kMinPsnr);
-        CHECK(m.maxAbs <= (pre ? kPreintegratedMaxAbs : kMaxAbs));
+        CHECK(m.maxAbs <= (pre.empty() ? kMaxAbs : kPreintegratedMaxAbs));
     }
 }
 
@@ -75,10 +76,12 @@ TEST_CASE("built-in scene: every mode agrees with the reference", "[scene-agreem
     p.keyLight.direction = {-0.6, -0.3, -0.75};
     compareModes(scene, builtinTransferFunction("scene"), p);
     RenderParams pre = p;
-    pre.integration = Integration::Preintegrated;
     pre.stepScale = 1.0;
-    compareModes(scene, builtinTransferFunction("scene"), pre, nullptr,
-                 {Mode::GI_L_O, Mode::Local});
+    for (Integration i : {Integration::Preintegrated, Integration::Split}) {
+        pre.integration = i;
+        compareModes(scene, builtinTransferFunction("scene"), pre, nullptr,
+                     {Mode::GI_L_O, Mode::Local});
+    }
     p.camera.orthographic = true;
     p.camera.azimuthDeg = 200;
     p.camera.elevationDeg = 35;
@@ -105,9 +108,11 @@ TEST_CASE("shared dataset: every mode agrees with the reference", "[dataset-agre
         p.camera.up = UpAxis::PosY;
     const RawVolume raw = test::loadRawDataset(dataset, stride);
     compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw);
-    // Pre-integrated (M24) at step 1: the full mode, and LOCAL (no light volume).
-    p.integration = Integration::Preintegrated;
+    // Pre-integrated (M24) and split at step 1: the full mode, and LOCAL (no light volume).
     p.stepScale = 1.0;
-    compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw,
-                 {Mode::GI_L_O, Mode::Local});
+    for (Integration i : {Integration::Preintegrated, Integration::Split}) {
+        p.integration = i;
+        compareModes(v, builtinTransferFunction(presetFor(dataset)), p, &raw,
+                     {Mode::GI_L_O, Mode::Local});
+    }
 }

@@ -84,7 +84,10 @@ double maxAbs(const Image& a, const Image& b) {
     return m;
 }
 
-RenderParams shadingOne(bool preintegrated) {
+// The two integrations that read the segment table.
+const Integration kSegmentIntegrations[] = {Integration::Preintegrated, Integration::Split};
+
+RenderParams shadingOne(Integration integration) {
     RenderParams p;
     p.mode = Mode::Local; // k_a = 1 alone: the shading is exactly 1
     p.fill.ka = 1.0;
@@ -94,7 +97,7 @@ RenderParams shadingOne(bool preintegrated) {
     p.camera.elevationDeg = 0.0;
     p.camera.orthographic = true;
     p.earlyTermination = 0.0;
-    p.integration = preintegrated ? Integration::Preintegrated : Integration::Riemann;
+    p.integration = integration;
     return p;
 }
 
@@ -180,7 +183,8 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
     test::applyTestVariant(renderer);
     for (bool skip : {true, false}) {
         renderer.setEmptySpaceSkipping(skip);
-        for (Mode mode : {Mode::Local}) {
+        for (Integration integration : kSegmentIntegrations) {
+            const Mode mode = Mode::Local;
             RenderParams p;
             p.mode = mode;
             p.width = 23;
@@ -189,16 +193,16 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
             p.camera.azimuthDeg = 35;
             p.earlyTermination = 0.0;
             const Image riemann = renderer.render(p);
-            p.integration = Integration::Preintegrated;
+            p.integration = integration;
             const Image pre = renderer.render(p);
-            INFO(modeName(mode) << " skip " << skip);
+            INFO(integrationName(integration) << " " << modeName(mode) << " skip " << skip);
             // Exactly on buffers; an image sampler's blend of equal corners may differ from
             // them in the last bit, so f_b = f_e can fail there by an ulp.
             CHECK(maxAbs(riemann, pre) <= (renderer.context().usesImages() ? 1e-6 : 0.0));
             if (skip) {
                 p.integration = Integration::Riemann;
                 const Image refRiemann = reference::render(v, renderer.transferTable(), p);
-                p.integration = Integration::Preintegrated;
+                p.integration = integration;
                 const Image refPre = reference::render(v, renderer.transferTable(), p);
                 // The reference's trilinear weights sum to 1 only up to rounding.
                 CHECK(maxAbs(refRiemann, refPre) <= 1e-12);
@@ -207,11 +211,29 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
     }
 }
 
+// The mean f that colours a segment of constant kappa (alpha' = a per step) with C_tf linear in
+// f: f linear from f_b to f_e weighed by d alpha, i.e. at the centroid; split: each half linear
+// (through f_m), at its own centroid, the halves weighed by their alpha as seen from the front.
+double segmentMean(Integration integration, double a, double fb, double fm, double fe) {
+    auto centroid = [](double alpha) {
+        const double tau = -std::log1p(-alpha);
+        return 1.0 / tau - (1.0 - alpha) / alpha;
+    };
+    if (integration != Integration::Split)
+        return std::clamp(fb + (fe - fb) * centroid(a), 0.0, 1.0);
+    const double ah = 1.0 - std::sqrt(1.0 - a), sh = centroid(ah);
+    const double m1 = std::clamp(fb + (fm - fb) * sh, 0.0, 1.0);
+    const double m2 = std::clamp(fm + (fe - fm) * sh, 0.0, 1.0);
+    return (ah * m1 + (1.0 - ah) * ah * m2) / a;
+}
+
 TEST_CASE("a segment of constant kappa matches the closed form", "[preintegration]") {
     // f rises linearly along x; alpha is constant (kappa constant) and C_tf linear in f, so a
     // segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and the self-attenuated c_seg =
     // C_tf at f_b + (f_e - f_b) s_c, s_c = 1 / tau - e^-tau / (1 - e^-tau) the centroid of
     // tau = -ln(1 - alpha'); the first segment of a ray is the plain sample at its first point.
+    // Split: the halves through f at the midpoint (segmentMean; f is clamped at the border, so
+    // the segment that crosses x = nx - 1/2 at step 0.7 is not linear).
     const double alpha = 0.3;
     const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0}, background{0.1, 0.2, 0.3};
     const int nx = 16;
@@ -221,33 +243,34 @@ TEST_CASE("a segment of constant kappa matches the closed form", "[preintegratio
     const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
-    for (double step : {1.0, 0.7, 2.5}) {
-        RenderParams p = shadingOne(true);
-        p.width = p.height = 1; // the ray through the centre, along -x from x = +8
-        p.stepScale = step;
-        p.background = background;
-        auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
-        const double a = 1.0 - std::pow(1.0 - alpha, step);
-        const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
-        glm::dvec3 want(0.0);
-        double t = 1.0, previous = 0.0;
-        for (int k = 0; (k + 0.5) * step < nx; ++k) {
-            const double fe = f(nx - (k + 0.5) * step); // data cell coordinate of the sample
-            const double fb = k == 0 ? fe : previous;
-            const double mean = std::clamp(fb + (fe - fb) * sc, 0.0, 1.0);
-            want += t * a * (c0 + (c1 - c0) * mean);
-            t *= 1.0 - a;
-            previous = fe;
+    for (Integration integration : kSegmentIntegrations)
+        for (double step : {1.0, 0.7, 2.5}) {
+            RenderParams p = shadingOne(integration);
+            p.width = p.height = 1; // the ray through the centre, along -x from x = +8
+            p.stepScale = step;
+            p.background = background;
+            auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
+            const double a = 1.0 - std::pow(1.0 - alpha, step);
+            glm::dvec3 want(0.0);
+            double t = 1.0, previous = 0.0;
+            for (int k = 0; (k + 0.5) * step < nx; ++k) {
+                const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
+                const double fe = f(u), fb = k == 0 ? fe : previous;
+                const double fm = k == 0 ? fe : f(u + 0.5 * step);
+                const double mean = segmentMean(integration, a, fb, fm, fe);
+                want += t * a * (c0 + (c1 - c0) * mean);
+                t *= 1.0 - a;
+                previous = fe;
+            }
+            want += t * background;
+            const Image gpu = renderer.render(p);
+            const Image ref = reference::render(v, renderer.transferTable(), p);
+            INFO(integrationName(integration) << " step " << step);
+            for (int ch = 0; ch < 3; ++ch) {
+                CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(2e-5));
+                CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6)); // a float image
+            }
         }
-        want += t * background;
-        const Image gpu = renderer.render(p);
-        const Image ref = reference::render(v, renderer.transferTable(), p);
-        INFO("step " << step);
-        for (int ch = 0; ch < 3; ++ch) {
-            CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(2e-5));
-            CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6)); // a float image
-        }
-    }
 }
 
 TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegration]") {
@@ -266,37 +289,40 @@ TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegra
     const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
-    for (double step : {1.0, 0.7, 2.5}) {
-        RenderParams p = shadingOne(true);
-        p.fill.ka = 0.0;
-        p.fill.kd = 1.0;
-        p.fill.position = glm::dvec3(0.0, 3.0, 0.0);
-        p.width = p.height = 1;
-        p.stepScale = step;
-        p.background = {0, 0, 0};
-        auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
-        const double a = 1.0 - std::pow(1.0 - alpha, step);
-        const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
-        glm::dvec3 want(0.0);
-        double t = 1.0, previous = 0.0;
-        for (int k = 0; (k + 0.5) * step < nx; ++k) {
-            const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
-            const double fe = f(u), fb = k == 0 ? fe : previous;
-            const double mean = std::clamp(fb + (fe - fb) * sc, 0.0, 1.0);
-            const double qx = u + (1.0 - sc) * step - 0.5 * nx; // box frame, centred
-            const double shading = std::abs(qx) / std::sqrt(qx * qx + 9.0);
-            want += t * a * shading * (c0 + (c1 - c0) * mean);
-            t *= 1.0 - a;
-            previous = fe;
+    for (Integration integration : kSegmentIntegrations)
+        for (double step : {1.0, 0.7, 2.5}) {
+            RenderParams p = shadingOne(integration);
+            p.fill.ka = 0.0;
+            p.fill.kd = 1.0;
+            p.fill.position = glm::dvec3(0.0, 3.0, 0.0);
+            p.width = p.height = 1;
+            p.stepScale = step;
+            p.background = {0, 0, 0};
+            auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
+            const double a = 1.0 - std::pow(1.0 - alpha, step);
+            const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
+            glm::dvec3 want(0.0);
+            double t = 1.0, previous = 0.0;
+            for (int k = 0; (k + 0.5) * step < nx; ++k) {
+                const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
+                const double fe = f(u), fb = k == 0 ? fe : previous;
+                const double fm = k == 0 ? fe : f(u + 0.5 * step);
+                const double mean = segmentMean(integration, a, fb, fm, fe);
+                // split: the halves' combined centroid, the same for a constant kappa
+                const double qx = u + (1.0 - sc) * step - 0.5 * nx; // box frame, centred
+                const double shading = std::abs(qx) / std::sqrt(qx * qx + 9.0);
+                want += t * a * shading * (c0 + (c1 - c0) * mean);
+                t *= 1.0 - a;
+                previous = fe;
+            }
+            const Image gpu = renderer.render(p);
+            const Image ref = reference::render(v, renderer.transferTable(), p);
+            INFO(integrationName(integration) << " step " << step);
+            for (int ch = 0; ch < 3; ++ch) {
+                CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-4));
+                CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6));
+            }
         }
-        const Image gpu = renderer.render(p);
-        const Image ref = reference::render(v, renderer.transferTable(), p);
-        INFO("step " << step);
-        for (int ch = 0; ch < 3; ++ch) {
-            CHECK(gpu.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-4));
-            CHECK(ref.pixel(0, 0)[ch] == Approx(want[ch]).epsilon(1e-6));
-        }
-    }
 }
 
 TEST_CASE("a thin sphere shell: a step-1 Riemann march misses it, pre-integration does not",
@@ -326,20 +352,21 @@ TEST_CASE("a thin sphere shell: a step-1 Riemann march misses it, pre-integratio
         const double want = 1.0 - std::exp(-2.0 * integral / (s * drdt));
         Renderer renderer(test::testContext(), v, tf);
         test::applyTestVariant(renderer);
-        RenderParams p = shadingOne(false);
+        RenderParams p = shadingOne(Integration::Riemann);
         p.width = p.height = 1;
         p.stepScale = 1.0;
         p.background = {0, 0, 0};
         const double riemann = renderer.render(p).pixel(0, 0)[0];
-        p.integration = Integration::Preintegrated;
-        const double pre = renderer.render(p).pixel(0, 0)[0];
-        const double ref = reference::render(v, renderer.transferTable(), p).pixel(0, 0)[0];
-        std::printf("shell r0 %.1f: analytic %.4f  riemann %.4f  pre-integrated %.4f  reference "
-                    "%.4f\n",
-                    r0, want, riemann, pre, ref);
         riemannMisses += std::abs(riemann - want) > 0.1;
-        worstPre = std::max(worstPre, std::abs(pre - want));
-        worstRef = std::max(worstRef, std::abs(ref - want));
+        for (Integration integration : kSegmentIntegrations) {
+            p.integration = integration;
+            const double pre = renderer.render(p).pixel(0, 0)[0];
+            const double ref = reference::render(v, renderer.transferTable(), p).pixel(0, 0)[0];
+            std::printf("shell r0 %.1f: analytic %.4f  riemann %.4f  %s %.4f  reference %.4f\n", r0,
+                        want, riemann, integrationName(integration), pre, ref);
+            worstPre = std::max(worstPre, std::abs(pre - want));
+            worstRef = std::max(worstRef, std::abs(ref - want));
+        }
         ++radii;
     }
     CHECK(radii == 10);
@@ -365,23 +392,26 @@ TEST_CASE("empty-space skipping changes no pre-integrated pixel", "[preintegrati
     const long visible = std::count(occ.visible.begin(), occ.visible.end(), 1);
     REQUIRE(visible > 0);
     REQUIRE(visible < long(occ.visible.size())); // some bricks are leapt over
-    for (Mode mode : {Mode::GI_L_O, Mode::Local})
-        for (bool ortho : {false, true})
-            for (double step : {1.0, 0.7}) {
-                RenderParams p;
-                p.mode = mode;
-                p.width = 41;
-                p.height = 29;
-                p.camera.orthographic = ortho;
-                p.camera.azimuthDeg = ortho ? 180 : 170; // looking along +x
-                p.camera.elevationDeg = ortho ? 0 : 10;
-                p.stepScale = step;
-                p.integration = Integration::Preintegrated;
-                renderer.setEmptySpaceSkipping(true);
-                const Image skipped = renderer.render(p);
-                renderer.setEmptySpaceSkipping(false);
-                const Image full = renderer.render(p);
-                INFO(modeName(mode) << (ortho ? " ortho" : " perspective") << " step " << step);
-                CHECK(maxAbs(skipped, full) == 0.0);
-            }
+    for (Integration integration : kSegmentIntegrations)
+        for (Mode mode : {Mode::GI_L_O, Mode::Local})
+            for (bool ortho : {false, true})
+                for (double step : {1.0, 0.7}) {
+                    RenderParams p;
+                    p.mode = mode;
+                    p.width = 41;
+                    p.height = 29;
+                    p.camera.orthographic = ortho;
+                    p.camera.azimuthDeg = ortho ? 180 : 170; // looking along +x
+                    p.camera.elevationDeg = ortho ? 0 : 10;
+                    p.stepScale = step;
+                    p.integration = integration;
+                    renderer.setEmptySpaceSkipping(true);
+                    const Image skipped = renderer.render(p);
+                    renderer.setEmptySpaceSkipping(false);
+                    const Image full = renderer.render(p);
+                    INFO(integrationName(integration)
+                         << " " << modeName(mode) << (ortho ? " ortho" : " perspective") << " step "
+                         << step);
+                    CHECK(maxAbs(skipped, full) == 0.0);
+                }
 }
