@@ -272,25 +272,27 @@ void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& po
                     series.points.push_back({p.frameMs(), std::min(p.metrics.psnr, 200.0)});
             spec.series.push_back(series);
         }
-    // The pre-integration axis: a line through the steps per light scale.
-    for (int s = 0; s < 3; ++s) {
-        PlotSeries series;
-        series.name =
-            format("pre-integrated, light %g, ET %g", kScales[s], kPreintegratedTermination);
-        series.rgb = colours[s];
-        series.line = true;
-        series.marker = Marker::Triangle;
-        std::vector<const Point*> pre;
-        for (const auto& p : points)
-            if (p.scale == kScales[s] && p.integration == Integration::Preintegrated)
-                pre.push_back(&p);
-        std::sort(pre.begin(), pre.end(), // step by step, coarse to fine
-                  [](const Point* a, const Point* b) { return a->step > b->step; });
-        for (const Point* p : pre)
-            series.points.push_back({p->frameMs(), std::min(p->metrics.psnr, 200.0)});
-        if (!series.points.empty())
-            spec.series.push_back(series);
-    }
+    // The pre-integration axis: a line through the steps per light scale and integration
+    // (triangles: pre-integrated, squares: split).
+    for (Integration integration : {Integration::Preintegrated, Integration::Split})
+        for (int s = 0; s < 3; ++s) {
+            PlotSeries series;
+            series.name = format("%s, light %g, ET %g", integrationName(integration), kScales[s],
+                                 kPreintegratedTermination);
+            series.rgb = colours[s];
+            series.line = true;
+            series.marker = integration == Integration::Split ? Marker::Square : Marker::Triangle;
+            std::vector<const Point*> pre;
+            for (const auto& p : points)
+                if (p.scale == kScales[s] && p.integration == integration)
+                    pre.push_back(&p);
+            std::sort(pre.begin(), pre.end(), // step by step, coarse to fine
+                      [](const Point* a, const Point* b) { return a->step > b->step; });
+            for (const Point* p : pre)
+                series.points.push_back({p->frameMs(), std::min(p->metrics.psnr, 200.0)});
+            if (!series.points.empty())
+                spec.series.push_back(series);
+        }
     PlotSeries front;
     front.name = "Pareto front";
     front.line = true;
@@ -319,7 +321,7 @@ void plotSweep(Bench& bench, const BenchVolume& bv, const std::vector<Point>& po
         spec.notes.push_back(format("  (cheapest front point >= %g dB)", kGoodPsnr));
     }
     spec.notes.push_back("colour: light scale; marker: ET");
-    spec.notes.push_back("lines: pre-integrated (M24)");
+    spec.notes.push_back("lines: pre-integrated (M24, triangles), split (squares)");
     spec.notes.push_back("step 2..1/8 x Delta0 along each");
     writePlot(bench.path("error_" + bv.key + ".png"), spec);
 }
@@ -383,13 +385,13 @@ nlohmann::json runErrorSweep(Bench& bench) {
         Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
         std::vector<Point> points;
         int n = 0;
-        const int total = 3 * 5 * 4 + 3 * 5;
-        for (Integration integration : {Integration::Riemann, Integration::Preintegrated})
+        const int total = 3 * 5 * 4 + 2 * 3 * 5;
+        for (Integration integration :
+             {Integration::Riemann, Integration::Preintegrated, Integration::Split})
             for (double scale : kScales)
                 for (double step : kSteps)
                     for (double et : kTerminations) {
-                        if (integration == Integration::Preintegrated &&
-                            et != kPreintegratedTermination)
+                        if (integration != Integration::Riemann && et != kPreintegratedTermination)
                             continue;
                         ++n;
                         bench.progress(format(
@@ -532,7 +534,9 @@ nlohmann::json runErrorSweep(Bench& bench) {
                         p->scale, p->termination, p->raycastMs, p->lightMs, p->frameMs(),
                         p->metrics.rmse, std::min(p->metrics.psnr, 999.0), p->metrics.ssim,
                         p->front ? "*" : "", isDefault(*p) ? " (current default)" : "",
-                        p->integration == Integration::Preintegrated ? " pre-integrated" : "");
+                        p->integration == Integration::Riemann
+                            ? ""
+                            : (std::string(" ") + integrationName(p->integration)).c_str());
         if (suggested)
             std::printf("  front suggests: %s (%.2f ms, %.1f dB)\n", pointName(*suggested).c_str(),
                         suggested->frameMs(), suggested->metrics.psnr);
