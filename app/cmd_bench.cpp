@@ -49,7 +49,7 @@ void runBench(const BenchFlags& f) {
         o.integration = *integration;
     else
         throw InputError("--integration '" + f.integration +
-                         "': expected preintegrated or riemann");
+                         "': expected riemann, preintegrated or split");
     bench::run(o);
 }
 

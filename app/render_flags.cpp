@@ -82,7 +82,7 @@ RenderParams makeParams(const ParamFlags& o, RenderParams p,
         auto integration = parseIntegration(o.integration);
         if (!integration)
             throw InputError("--integration '" + o.integration +
-                             "': expected preintegrated or riemann");
+                             "': expected riemann, preintegrated or split");
         p.integration = *integration;
     }
     const glm::dvec3& intensity = p.keyLight.intensity;
