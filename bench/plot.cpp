@@ -82,9 +82,16 @@ void drawMarker(cv::Mat& img, cv::Point p, Marker m, int r, cv::Scalar color) {
 } // namespace
 
 void writePlot(const std::filesystem::path& path, const PlotSpec& spec) {
-    const int width = 1000, height = 640, left = 80, right = 260, top = 64, bottom = 70;
-    cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
     const auto font = cv::FONT_HERSHEY_SIMPLEX;
+    // The legend column is as wide as its longest entry, so no name or note is cut off.
+    int right = 260;
+    for (const auto& s : spec.series)
+        right = std::max(right, 44 + cv::getTextSize(s.name, font, 0.42, 1, nullptr).width);
+    for (const auto& note : spec.notes)
+        right = std::max(right, 20 + cv::getTextSize(note, font, 0.38, 1, nullptr).width);
+    const int plotWidth = 660, height = 640, left = 80, top = 64, bottom = 70;
+    const int width = left + plotWidth + right;
+    cv::Mat img(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
     const cv::Scalar black(0, 0, 0), grey(220, 220, 220);
 
     double xlo = INFINITY, xhi = -INFINITY, ylo = INFINITY, yhi = -INFINITY;
