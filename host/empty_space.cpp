@@ -8,8 +8,9 @@ namespace keylight {
 namespace {
 
 // Chebyshev (chessboard) distance to the nearest visible brick, capped at 255: two raster
-// sweeps over the 26 neighbours with unit steps, exact for this metric (Rosenfeld and Pfaltz
-// 1966). Outside the grid nothing is visible, so no neighbour there is ever nearer.
+// sweeps over the 26 neighbours with unit steps (the metric is the length of a shortest path of
+// such steps; empty_space_test.cpp checks it by brute force). Outside the grid nothing is
+// visible, so no neighbour there is ever nearer.
 std::vector<std::uint8_t> chebyshevDistance(const std::vector<std::uint8_t>& visible,
                                             glm::ivec3 d) {
     std::vector<std::uint8_t> dist(visible.size());
