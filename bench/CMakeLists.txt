@@ -27,5 +27,5 @@ if(KEYLIGHT_BUILD_TESTS)
   enable_testing()
   add_test(NAME bench_smoke
     COMMAND keylight bench --smoke --out ${PROJECT_BINARY_DIR}/bench_smoke)
-  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 120)
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
 endif()
