@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <map>
+#include <memory>
 
 namespace keylight::bench {
 
@@ -26,6 +27,44 @@ struct ModeResult {
     bool onlyRaycast = true;
 };
 
+// GI+L+O orbit frames of one volume under three light settings, each in its own Renderer so that
+// every frame runs only the ray cast; the frames go round the settings in turn, so a change of the
+// machine's load falls on all three alike (issue 11 (d): the default's frame rate against the old
+// default's, light scale 1/2).
+struct LightSettingFps {
+    double oldMs = 0, floatMs = 0, halfMs = 0;
+};
+
+LightSettingFps lightSettingFrames(Bench& bench, const BenchVolume& bv, int size) {
+    struct Setting {
+        double scale;
+        Storage storage;
+        std::vector<double> wall;
+    };
+    std::array<Setting, 3> settings = {Setting{0.5, Storage::Float, {}},
+                                       Setting{1.0, Storage::Float, {}},
+                                       Setting{1.0, Storage::Half, {}}};
+    std::vector<std::unique_ptr<Renderer>> renderers;
+    for (std::size_t s = 0; s < settings.size(); ++s)
+        renderers.push_back(std::make_unique<Renderer>(bench.sharedCtx(), bv.volume, bv.tf));
+    const int frames = bench.warmups() + bench.reps();
+    for (int i = 0; i < frames; ++i)
+        for (std::size_t s = 0; s < settings.size(); ++s) {
+            bench.progress(format("%s GI+L+O, light scale %g %s: frame %d/%d", bv.key.c_str(),
+                                  settings[s].scale, storageName(settings[s].storage), i + 1,
+                                  frames));
+            RenderParams p = benchParams(Mode::GI_L_O, size);
+            p.integration = bench.options().integration;
+            p.light.scale = settings[s].scale;
+            p.lightStorage = settings[s].storage;
+            p.camera.azimuthDeg = 30.0 + 15.0 * i;
+            const FrameTime ft = timeFrame(*renderers[s], p);
+            if (i >= bench.warmups())
+                settings[s].wall.push_back(ft.wallMs);
+        }
+    return {median(settings[0].wall), median(settings[1].wall), median(settings[2].wall)};
+}
+
 std::string dimsText(glm::ivec3 d) {
     return format("%dx%dx%d", d.x, d.y, d.z);
 }
@@ -42,12 +81,13 @@ nlohmann::json runTable1(Bench& bench) {
         std::string label, dims, key;
         std::array<ModeResult, 4> modes;
         double lightMs, shapeMs;
+        LightSettingFps settings;
     };
     std::vector<Row> table;
 
     for (const BenchVolume& bv : volumes) {
         Renderer renderer(bench.sharedCtx(), bv.volume, bv.tf);
-        Row row{bv.label, dimsText(bv.volume.dims), bv.key, {}, 0, 0};
+        Row row{bv.label, dimsText(bv.volume.dims), bv.key, {}, 0, 0, {}};
         // The first frame builds the shape volume (once per volume) and the light volume.
         bench.progress(bv.key + ": first frame (shape pre-pass, light volume)");
         const FrameTime first = timeFrame(renderer, benchParams(Mode::GI_L_O, size));
@@ -110,6 +150,7 @@ nlohmann::json runTable1(Bench& bench) {
                             paper == kPaperFps.end() ? "" : format("%.1f", paper->second[m]),
                             format("%dx%d", size, size), format("%d", bench.reps())});
         }
+        row.settings = lightSettingFrames(bench, bv, size);
         out.push_back({{"volume", bv.key},
                        {"label", bv.label},
                        {"dims", row.dims},
@@ -119,7 +160,13 @@ nlohmann::json runTable1(Bench& bench) {
                        {"light_dims", dimsText(lightGridDims(bv.volume.dims, 0.5))},
                        {"shape_prepass_ms", row.shapeMs},
                        {"first_frame_wall_ms", first.wallMs},
-                       {"modes", modes}});
+                       {"modes", modes},
+                       {"gi_l_o_light_settings",
+                        {{"scale_half_float_wall_ms", row.settings.oldMs},
+                         {"scale_1_float_wall_ms", row.settings.floatMs},
+                         {"scale_1_half_wall_ms", row.settings.halfMs},
+                         {"fps_ratio_scale_1_float", row.settings.oldMs / row.settings.floatMs},
+                         {"fps_ratio_scale_1_half", row.settings.oldMs / row.settings.halfMs}}}});
         table.push_back(std::move(row));
     }
     bench.writeCsv("table1.csv",
@@ -172,6 +219,20 @@ nlohmann::json runTable1(Bench& bench) {
                 std::printf("   warning: %s %s: an orbit frame ran more than the ray cast\n",
                             row.label.c_str(), modeName(kModes[m]));
     }
+
+    std::printf("\n   GI+L+O: the default light (scale 1) against the old default (scale 1/2), "
+                "fps = 1000 / median wall time, %d orbit frames each after %d warm-up, the three "
+                "settings in turn\n",
+                bench.reps(), bench.warmups());
+    std::printf("%-22s %12s %14s %8s %14s %8s\n", "Volume", "scale 1/2", "scale 1 float", "ratio",
+                "scale 1 half", "ratio");
+    for (const Row& row : table) {
+        const LightSettingFps& s = row.settings;
+        std::printf("%-22s %12.3g %14.3g %7.0f%% %14.3g %7.0f%%\n", row.label.c_str(),
+                    1000.0 / s.oldMs, 1000.0 / s.floatMs, 100.0 * s.oldMs / s.floatMs,
+                    1000.0 / s.halfMs, 100.0 * s.oldMs / s.halfMs);
+    }
+    std::printf("   ratio = fps at scale 1 / fps at scale 1/2 (issue 11's target (d): >= 85 %%)\n");
     return out;
 }
 
