@@ -516,6 +516,45 @@ __kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
     }
 }
 
+#if KL_LANES == 16
+// Transposes the 16 x 16 block m[0 .. 15] (rows of a 16-vector type) in place: afterwards lane
+// j of m[i] is what lane i of m[j] was. The off-diagonal blocks of 8, 4, 2 and 1 are swapped in
+// turn, each swap two shuffles of whole rows: clang's __builtin_shufflevector, which PoCL
+// compiles to vector permutes (its shuffle2 is a library call per vector). CPU lanes only. Data
+// movement only: no value is computed.
+#define KL_SWAP_BLOCKS(m, b, lo, hi)                                                               \
+    for (int i = 0; i < 16; ++i)                                                                   \
+        if ((i & (b)) == 0) {                                                                      \
+            const __typeof__(m[0]) x_ = m[i], y_ = m[i + (b)];                                     \
+            m[i] = __builtin_shufflevector(x_, y_, lo);                                            \
+            m[i + (b)] = __builtin_shufflevector(x_, y_, hi);                                      \
+        }
+#define KL_LO8 0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23
+#define KL_HI8 8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31
+#define KL_LO4 0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27
+#define KL_HI4 4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31
+#define KL_LO2 0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29
+#define KL_HI2 2, 3, 18, 19, 6, 7, 22, 23, 10, 11, 26, 27, 14, 15, 30, 31
+#define KL_LO1 0, 16, 2, 18, 4, 20, 6, 22, 8, 24, 10, 26, 12, 28, 14, 30
+#define KL_HI1 1, 17, 3, 19, 5, 21, 7, 23, 9, 25, 11, 27, 13, 29, 15, 31
+#define KL_TRANSPOSE16(m)                                                                          \
+    do {                                                                                           \
+        KL_SWAP_BLOCKS(m, 8, KL_LO8, KL_HI8)                                                       \
+        KL_SWAP_BLOCKS(m, 4, KL_LO4, KL_HI4)                                                       \
+        KL_SWAP_BLOCKS(m, 2, KL_LO2, KL_HI2)                                                       \
+        KL_SWAP_BLOCKS(m, 1, KL_LO1, KL_HI1)                                                       \
+    } while (0)
+
+// The 16 slots' values of 16 consecutive cells from `at` on (slot i at at + i * slot):
+// column[j] = cell j's value in slots 0 .. 15, from one vector load per slot.
+typedef float16 __attribute__((aligned(4))) kl_unaligned16;
+KL_INLINE void kl_ring_columns(__global const float* at, size_t slot, lanef column[16]) {
+    for (int i = 0; i < 16; ++i) // one unaligned vector move each (see shape_filter.cl)
+        column[i] = *(__global const kl_unaligned16*)(at + (size_t)i * slot);
+    KL_TRANSPOSE16(column);
+}
+#endif
+
 // Stores the light of slots 0 .. p.ring.y - 1 (slices p.slice.z + i * p.ring.w) for cells
 // a0 .. a0 + KL_LANES - 1 of row b into the volume: each cell's slices are a run of consecutive
 // cells (k is the layout's fastest axis). The slot holds S (and d for RDRS10); the stored L is recombined exactly as light_gather does.
@@ -527,14 +566,40 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
     const size_t cell = (size_t)b * (size_t)mu + (size_t)a0;
     const size_t ps = kl_plane_stride(&p);
 #if KL_LANES == 16
-    // A full ring (16 slots, one per lane): each cell's 16 slices are one run along k, read
-    // across the slots and written as whole vectors (in k order: reversed when the sweep goes
-    // down).
+    // A full ring (16 slots, one per lane): each cell's 16 slices are one run along k, written as
+    // whole vectors (in k order: reversed when the sweep goes down). A full chunk of 16 cells
+    // reads each slot's 16 cells as one vector and transposes the 16 x 16 block in registers
+    // (kl_ring_columns); a partial chunk gathers across the slots cell by cell.
     if (p.ring.y == KL_LANES) {
-        const lanei slots = KL_IOTA * (int)(4 * ps);
         const bool down = p.ring.w < 0;
         const uint16 reverse = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
         const int x0 = down ? p.slice.z - (KL_LANES - 1) : p.slice.z;
+        if (a0 + KL_LANES <= mu) {
+            lanef r[KL_LANES], g[KL_LANES], bl[KL_LANES];
+            kl_ring_columns(ring + cell, 4 * ps, r);
+            kl_ring_columns(ring + cell + ps, 4 * ps, g);
+            kl_ring_columns(ring + cell + 2 * ps, 4 * ps, bl);
+#ifdef KL_RDRS10
+            lanef d[KL_LANES];
+            kl_ring_columns(ring + cell + 3 * ps, 4 * ps, d);
+#endif
+            for (int j = 0; j < KL_LANES; ++j) {
+#ifdef KL_RDRS10
+                r[j] = (1.0f - p.mix.x) * d[j] * p.intensity.x + p.mix.x * r[j];
+                g[j] = (1.0f - p.mix.x) * d[j] * p.intensity.y + p.mix.x * g[j];
+                bl[j] = (1.0f - p.mix.x) * d[j] * p.intensity.z + p.mix.x * bl[j];
+#endif
+                if (down) {
+                    r[j] = shuffle(r[j], reverse);
+                    g[j] = shuffle(g[j], reverse);
+                    bl[j] = shuffle(bl[j], reverse);
+                }
+                kl_store_run(light + kl_light_index(&p, a0 + j, b, x0), &p, r[j], g[j], bl[j],
+                             KL_LANES);
+            }
+            return;
+        }
+        const lanei slots = KL_IOTA * (int)(4 * ps);
         for (int j = 0; j < KL_LANES && a0 + j < mu; ++j) {
             __global const float* at = ring + cell + j;
             lanef r = kl_gather(at, slots), g = kl_gather(at + ps, slots),
@@ -595,8 +660,14 @@ __kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4
 // y]): the chunk a sweep along x at a light scale other than 1 reads its taps from
 // (kl_scaled_sample). One work-item per run of KL_TRANSPOSE_ROWS values of y in plane z, all the
 // chunk's x: it reads that many short rows of x and writes, per x, one run of y (whole cache
-// lines for 8-bit data).
+// lines for 8-bit data). With 16 lanes, blocks of 16 rows by 16 planes are transposed in
+// registers (16 vector loads, KL_TRANSPOSE16, 16 vector stores); what is left of a run or of
+// the chunk's planes is copied value by value.
 #define KL_TRANSPOSE_ROWS 64
+#if KL_LANES == 16
+typedef KL_CAT(KL_DATA_T, 16) kl_data16;
+typedef kl_data16 __attribute__((aligned(sizeof(KL_DATA_T)))) kl_unaligned_data16;
+#endif
 __kernel void light_transpose_planes(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims,
                                      int x0) {
     const int y0 = get_global_id(0) * KL_TRANSPOSE_ROWS, z = get_global_id(1);
@@ -607,7 +678,23 @@ __kernel void light_transpose_planes(KL_DATA_BUFFER data, __global KL_DATA_T* ou
     KL_DATA_BUFFER src = data + ((size_t)z * (size_t)ny + (size_t)y0) * (size_t)nx + (size_t)x0;
     __global KL_DATA_T* dst = out + (size_t)z * (size_t)ny + (size_t)y0;
     const size_t plane = (size_t)nz * (size_t)ny;
+#if KL_LANES == 16
+    const int blockRows = rows & ~15, blockPlanes = count & ~15;
+    for (int xb = 0; xb < blockPlanes; xb += 16)
+        for (int jb = 0; jb < blockRows; jb += 16) {
+            kl_data16 m[16];
+            for (int i = 0; i < 16; ++i)
+                m[i] = *(__global const kl_unaligned_data16*)(src + (size_t)(jb + i) * (size_t)nx +
+                                                             (size_t)xb);
+            KL_TRANSPOSE16(m);
+            for (int t = 0; t < 16; ++t)
+                *(__global kl_unaligned_data16*)(dst + (size_t)(xb + t) * plane + (size_t)jb) =
+                    m[t];
+        }
+#else
+    const int blockRows = 0, blockPlanes = 0;
+#endif
     for (int x = 0; x < count; ++x) // the rows stay in the cache across x
-        for (int j = 0; j < rows; ++j)
+        for (int j = x < blockPlanes ? blockRows : 0; j < rows; ++j)
             dst[(size_t)x * plane + (size_t)j] = src[(size_t)j * (size_t)nx + (size_t)x];
 }
