@@ -392,3 +392,43 @@ TEST_CASE("the light in the sweep's layout equals the light stored x fastest", "
                 CHECK(image <= 1e-5);
             }
 }
+
+TEST_CASE("the lane sweep's 16 x 16 register transposes equal the one-cell sweep",
+          "[light][lanes]") {
+    // light_flush (three-sweep blends at light scale 1: the sweep along x goes through the ring)
+    // and light_transpose_planes (light scale 1/2 along x) move 16 x 16 blocks through registers
+    // where 16 cells or rows are left and copy the rest value by value: 37 cells along y are two
+    // blocks and 5 more, 70 slices along x four full rings and 6, in both directions.
+    const Volume v = test::blobVolume({70, 37, 11}, {1, 1, 1}, 6);
+    REQUIRE(LightPropagationKernels::kRingSlots == 16);
+    REQUIRE(LightPropagationKernels::chunkPlanes(v.dims.x, sizeof(float)) == 16);
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
+    Renderer lanes(test::testContext(), v, tf), cells(test::testContext(), v, tf);
+    if (lanes.context().usesImages()) {
+        test::skipTest("image sampling: the lane sweep is for buffer devices only (the "
+                       "image-sampling ctest entries leave out [lanes])");
+    }
+    cells.setLaneSweep(false);
+    int compared = 0;
+    for (double scale : {1.0, 0.5})
+        for (Mode mode : {Mode::GI, Mode::RDRS10})
+            for (double sign : {1.0, -1.0}) {
+                // A blend of three sweeps at scale 1, a single sweep along x at 1/2.
+                const glm::dvec3 dir =
+                    scale == 1.0 ? glm::dvec3(sign, 0.9, 0.95) : glm::dvec3(sign, 0.3, -0.2);
+                RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                p.light.axisBlend = scale == 1.0;
+                const std::uint64_t flushes = lanes.context().enqueues("light_flush");
+                const std::uint64_t chunks = lanes.context().enqueues("light_transpose_planes");
+                const auto b = cells.lightVolume(p);
+                const double worst = maxRgbDifference(lanes.lightVolume(p), b);
+                INFO(modeName(mode) << " direction " << dir.x << " scale " << scale);
+                CHECK(worst <= 1e-6);
+                if (scale == 1.0)
+                    CHECK(lanes.context().enqueues("light_flush") > flushes);
+                else
+                    CHECK(lanes.context().enqueues("light_transpose_planes") > chunks);
+                ++compared;
+            }
+    CHECK(compared == 8);
+}
