@@ -109,10 +109,17 @@ void ShapePackKernel::operator()(const cl::Buffer& g, const cl::Buffer& out, std
     ctx_.enqueue(name, kernel_, cl::NDRange(count), cl::NDRange(kPackLocal));
 }
 
+// Cells per work-item of light_pack_byte (KL_PACK_CELLS): 16 on CPU devices (whole vectors),
+// else 1.
+static int lightPackCells(const ClContext& ctx, Storage storage) {
+    return storage == Storage::Byte && !ctx.info().isGpu ? 16 : 1;
+}
+
 LightPackKernel::LightPackKernel(ClContext& ctx, Storage storage)
     : ctx_(ctx), storage_(storage),
-      kernel_(ctx.programs().kernel("storage.cl", std::string("light_pack_") + packSuffix(storage),
-                                    "")) {}
+      kernel_(
+          ctx.programs().kernel("storage.cl", std::string("light_pack_") + packSuffix(storage),
+                                lightPackCells(ctx, storage) == 1 ? "" : "-DKL_PACK_CELLS=16")) {}
 
 void LightPackKernel::operator()(const cl::Buffer& light, const cl::Buffer& out, std::size_t count,
                                  glm::dvec3 intensity) {
@@ -128,7 +135,10 @@ void LightPackKernel::operator()(const cl::Buffer& light, const cl::Buffer& out,
             kernel_.setArg(3, inverse);
         }
     });
-    ctx_.enqueue(name, kernel_, cl::NDRange(count), cl::NDRange(kPackLocal));
+    const std::size_t cells = std::size_t(lightPackCells(ctx_, storage_));
+    const std::size_t items = (count + cells - 1) / cells;
+    ctx_.enqueue(name, kernel_, cl::NDRange((items + kPackLocal - 1) / kPackLocal * kPackLocal),
+                 cl::NDRange(kPackLocal));
 }
 
 ShapeRangeKernel::ShapeRangeKernel(ClContext& ctx)

@@ -25,10 +25,30 @@ __kernel void light_pack_half(__global const float4* light, __global half* out, 
 }
 
 // inverse: rgb: 255 / I_c (0 where I_c = 0), w: 0. Stores L_c / I_c in [0, 1] as unorm8.
+// KL_PACK_CELLS cells per work-item (1, or 16 on CPU devices: four float16 products and four
+// uchar16 conversions per 16 cells, the same product and rounding per channel).
+#ifndef KL_PACK_CELLS
+#define KL_PACK_CELLS 1
+#endif
+#if KL_PACK_CELLS == 16
+typedef float16 __attribute__((aligned(4))) kl_float16_u;
+typedef uchar16 __attribute__((aligned(1))) kl_uchar16_u;
+#endif
 __kernel void light_pack_byte(__global const float4* light, __global uchar4* out, ulong count,
                               float4 inverse) {
-    const size_t i = get_global_id(0);
-    if (i < count)
+    const size_t i0 = get_global_id(0) * (size_t)KL_PACK_CELLS;
+#if KL_PACK_CELLS == 16
+    if (i0 + 16 <= count) {
+        const float16 inv = (float16)(inverse, inverse, inverse, inverse);
+        __global const float* in = (__global const float*)(light + i0);
+        __global uchar* o = (__global uchar*)(out + i0);
+        for (int j = 0; j < 4; ++j) // whole-vector moves (vload16 / vstore16 come out in pieces)
+            *(__global kl_uchar16_u*)(o + 16 * j) =
+                convert_uchar16_sat_rte(*(__global const kl_float16_u*)(in + 16 * j) * inv);
+        return;
+    }
+#endif
+    for (size_t i = i0; i < i0 + KL_PACK_CELLS && i < count; ++i)
         out[i] = convert_uchar4_sat_rte(light[i] * inverse);
 }
 

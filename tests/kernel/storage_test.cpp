@@ -133,6 +133,36 @@ TEST_CASE("stored light decodes within its quantization bound", "[storage]") {
         }
 }
 
+TEST_CASE("8-bit light is the float light rounded to nearest in every cell", "[storage]") {
+    // light_pack_byte: code = L_c * (255 / I_c) rounded to nearest even, saturated. On CPU devices
+    // it packs 16 cells per work-item and the rest one by one: 19 x 13 x 11 = 2717 cells are 169
+    // blocks of 16 and 13 more.
+    auto ctx = test::testContext();
+    const Volume v = test::blobVolume({19, 13, 11}, {1, 1, 1.5}, 7);
+    Renderer renderer(ctx, v, test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.6));
+    RenderParams p;
+    p.light.scale = 1.0;
+    p.mode = Mode::RDRS10;
+    p.keyLight.direction = {0.4, -0.8, 0.3};
+    p.keyLight.intensity = {2.5, 0.6, 1.0};
+    p.lightStorage = Storage::Float;
+    const auto L = renderer.lightVolume(p);
+    p.lightStorage = Storage::Byte;
+    const auto stored = renderer.storedLightVolume(p);
+    REQUIRE(stored.size() == L.size());
+    REQUIRE(L.size() % 16 != 0);
+    std::size_t mismatches = 0;
+    for (std::size_t i = 0; i < L.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const float intensity = float(p.keyLight.intensity[c]);
+            const float code = std::nearbyint(L[i][c] * float(255.0 / intensity));
+            const auto byte = std::uint8_t(std::clamp(code, 0.0f, 255.0f));
+            if (stored[i][c] != decodeLightByte(byte, intensity))
+                ++mismatches;
+        }
+    CHECK(mismatches == 0);
+}
+
 TEST_CASE("half light storage refuses light beyond the half range", "[storage]") {
     const Volume v = test::blobVolume({8, 8, 8}, {1, 1, 1}, 8);
     Renderer renderer(test::testContext(), v, test::constantTf({1, 1, 1}, 0.2));
