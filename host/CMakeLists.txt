@@ -11,7 +11,8 @@ add_library(keylight_host STATIC
   raycast.cpp
   renderer.cpp
   memory_plan.cpp
-  device_data.cpp)
+  device_data.cpp
+  device_volume.cpp)
 target_include_directories(keylight_host PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_compile_definitions(keylight_host PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)

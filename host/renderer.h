@@ -7,6 +7,7 @@
 #include "common/volume.h"
 #include "host/device.h"
 #include "host/device_data.h"
+#include "host/device_volume.h"
 #include "host/empty_space.h"
 #include "host/light_volume.h"
 #include "host/raycast.h"
@@ -32,8 +33,10 @@ public:
     /// normalize(raw) as float (window.f where it is filled).
     Renderer(std::shared_ptr<ClContext> ctx, const Volume& window, const RawVolume& raw,
              const TransferFunction& tf);
+    Renderer(const Renderer&) = delete; ///< its volumes refer to its allocator
+    Renderer& operator=(const Renderer&) = delete;
     /// How the data is stored on the device (Float32: float f).
-    const DeviceDataFormat& dataFormat() const { return dataFormat_; }
+    const DeviceDataFormat& dataFormat() const { return data_->format(); }
 
     /// New transfer function: the light volume is rebuilt on the next frame that needs it.
     void setTransferFunction(const TransferFunction& tf);
@@ -110,62 +113,32 @@ private:
         std::uint64_t transferVersion;
         bool operator==(const LightKey& o) const;
     };
-    /// What a stored (sampled) copy was made from; a change of either repacks it.
-    struct StoredKey {
-        Storage storage;
-        std::uint64_t version;
-        bool operator==(const StoredKey& o) const {
-            return storage == o.storage && version == o.version;
-        }
-    };
     void upload(const void* data, std::size_t voxels, MinMaxGrid grid, const std::string& name,
-                const TransferFunction& tf);
+                const TransferFunction& tf, const DeviceDataFormat& format = {});
     LightKey lightKeyOf(const RenderParams& params, bool rdrs10) const;
     void computeShape();
     void ensureShape(Storage storage);
     void ensureLight(const RenderParams& params, bool rdrs10);
-    void storeLight(Storage storage);
-    const cl::Memory& sampledShape() const;
-    const cl::Memory& sampledLight() const;
-    /// f(i, cell) for every light cell: i its x-fastest index, cell its index in the volume's
-    /// layout on the device.
-    void forEachLightCell(const std::function<void(std::size_t, std::size_t)>& f) const;
-    std::vector<std::uint8_t> readSampled(const cl::Memory& memory, glm::ivec3 dims,
-                                          std::size_t bytesPerItem, const std::string& what);
-    cl::Buffer allocate(std::size_t bytes, const std::string& what);
-    cl::Image3D imageFromBuffer(const cl::Buffer& buffer, glm::ivec3 dims,
-                                const cl::ImageFormat& format, const std::string& what);
 
     std::shared_ptr<ClContext> ctx_;
+    DeviceAllocator memory_;
     glm::ivec3 dims_;
     glm::dvec3 spacing_;
     glm::dmat3 orientation_; ///< index-to-world rotation (Volume::orientation)
     glm::dvec2 window_;
     TransferFunction tf_;
-    DeviceDataFormat dataFormat_;
     std::vector<glm::vec4> table_;
     std::uint64_t transferVersion_ = 0;
 
-    cl::Buffer volumeBuffer_, transferBuffer_, dummyBuffer_;
-    cl::Image3D volumeImage_, dummyImage_;
-    std::optional<cl::Buffer> shapeBuffer_; ///< float g (shape_filter.cl)
-    std::optional<ByteWindow> shapeWindow_;
-    std::optional<Storage> shapeStored_; ///< format of shapePacked_ / shapeImage_
-    cl::Buffer shapePacked_;             ///< half or 8-bit g (buffer path)
-    cl::Image3D shapeImage_;
-    cl::Buffer lightBuffer_, ringBuffer_, productBuffer_; ///< float light (the sweep)
-    std::optional<cl::Buffer> transposedBuffer_;          ///< data, y or z fastest (scale-1 slices)
-    int transposedAxis_ = 0;                              ///< its fastest axis (1 y, 2 z)
-    cl::Buffer lightPacked_;                              ///< half or 8-bit light (buffer path)
-    cl::Image3D lightImage_;
-    glm::ivec3 lightDims_{0};
-    glm::ivec3 lightStrides_{0}; ///< layout of the light volume (LightParams::lightStride)
+    std::optional<DeviceData> data_;
+    DeviceVolume shape_; ///< g (shape_filter.cl)
+    DeviceVolume light_; ///< L (the sweep)
+    cl::Buffer transferBuffer_, dummyBuffer_;
+    cl::Image3D dummyImage_;
+    cl::Buffer ringBuffer_, productBuffer_;      ///< the light sweep's scratch
+    std::optional<cl::Buffer> transposedBuffer_; ///< data, y or z fastest (scale-1 slices)
+    int transposedAxis_ = 0;                     ///< its fastest axis (1 y, 2 z)
     std::optional<LightKey> lightKey_;
-    std::uint64_t lightVersion_ = 0; ///< sweeps so far
-    std::optional<StoredKey> lightStored_;
-    std::map<Storage, std::unique_ptr<ShapePackKernel>> shapePack_;
-    std::map<Storage, std::unique_ptr<LightPackKernel>> lightPack_;
-    std::map<std::pair<cl_channel_order, cl_channel_type>, bool> imageFormatWorks_;
     cl::Buffer imageBuffer_;
     std::size_t imageBytes_ = 0;
     std::map<std::tuple<bool, bool, int>, std::unique_ptr<LightPropagationKernels>>
