@@ -52,7 +52,8 @@ add_executable(kernel_tests
   empty_space_test.cpp
   storage_test.cpp
   memory_plan_test.cpp
-  device_data_test.cpp)
+  device_data_test.cpp
+  device_volume_test.cpp)
 target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl keylight_reference
   keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
@@ -62,7 +63,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g memory data)
+  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g memory data volume)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()
