@@ -194,7 +194,7 @@ std::vector<float> DeviceVolume::readStored() {
     const std::size_t scalar = item / perCell;
     ClContext& ctx = memory_.context();
     const std::vector<std::uint8_t> raw =
-        readDeviceMemory(ctx, sampled(), dims_, item, "the stored " + name_.substr(4));
+        readDeviceMemory(ctx, sampled(), dims_, item, "the stored copy of " + name_);
     const glm::ivec3 strides = ctx.usesImages() ? xFastestStrides(dims_) : strides_;
     return gather(strides, [&](std::size_t cell, int c) {
         const std::uint8_t* at = raw.data() + cell * item + std::size_t(c) * scalar;

@@ -4,7 +4,6 @@
 // how to decode it (STYLE.md "Host"; VTK's vtkVolumeTexture). The Renderer computes them and
 // enqueues the kernels.
 #include "common/storage.h"
-#include "common/volume.h"
 #include "host/device.h"
 #include "host/device_data.h"
 #include "host/storage.h"
@@ -79,9 +78,6 @@ public:
     /// Whether the stored copy is in `storage` and made from the current float copy.
     bool isStored(Storage storage) const {
         return stored_ && stored_->storage == storage && stored_->version == version_;
-    }
-    std::optional<Storage> storage() const {
-        return stored_ ? std::optional<Storage>(stored_->storage) : std::nullopt;
     }
     /// Makes the stored copy in `storage` from the float copy unless it is current (isStored);
     /// the new copy is built before the old one goes, so a failure leaves the old one intact.

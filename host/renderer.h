@@ -1,6 +1,6 @@
 #pragma once
-// The OpenCL renderer: keeps the data, g and light volumes on the device and recomputes exactly
-// what METHOD.md's "what is recomputed when" table says a change needs.
+// The OpenCL renderer: keeps the data, g and light volumes on the device (host/device_volume.h)
+// and recomputes exactly what METHOD.md's "what is recomputed when" table says a change needs.
 #include "common/image.h"
 #include "common/params.h"
 #include "common/transfer_function.h"
