@@ -5,6 +5,46 @@
 
 namespace keylight {
 
+namespace {
+
+// Chebyshev (chessboard) distance to the nearest visible brick, capped at 255: two raster
+// sweeps over the 26 neighbours with unit steps (the metric is the length of a shortest path of
+// such steps; empty_space_test.cpp checks it by brute force). Outside the grid nothing is
+// visible, so no neighbour there is ever nearer.
+std::vector<std::uint8_t> chebyshevDistance(const std::vector<std::uint8_t>& visible,
+                                            glm::ivec3 d) {
+    std::vector<std::uint8_t> dist(visible.size());
+    for (std::size_t i = 0; i < visible.size(); ++i)
+        dist[i] = visible[i] != 0 ? 0 : 255;
+    const auto at = [&](int x, int y, int z) { return (std::size_t(z) * d.y + y) * d.x + x; };
+    const auto relax = [&](int x, int y, int z, int sign) {
+        std::uint8_t& here = dist[at(x, y, z)];
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    // The 13 neighbours earlier in this sweep's raster order.
+                    const int order = (dz * 3 + dy) * 3 + dx;
+                    if (order * sign >= 0)
+                        continue;
+                    const int nx = x + dx, ny = y + dy, nz = z + dz;
+                    if (nx < 0 || ny < 0 || nz < 0 || nx >= d.x || ny >= d.y || nz >= d.z)
+                        continue;
+                    here = std::uint8_t(std::min(int(here), dist[at(nx, ny, nz)] + 1));
+                }
+    };
+    for (int z = 0; z < d.z; ++z)
+        for (int y = 0; y < d.y; ++y)
+            for (int x = 0; x < d.x; ++x)
+                relax(x, y, z, 1);
+    for (int z = d.z - 1; z >= 0; --z)
+        for (int y = d.y - 1; y >= 0; --y)
+            for (int x = d.x - 1; x >= 0; --x)
+                relax(x, y, z, -1);
+    return dist;
+}
+
+} // namespace
+
 MinMaxGrid buildMinMaxGrid(const Volume& v) {
     MinMaxGrid grid;
     grid.dims = (v.dims + kBrickEdge - 1) / kBrickEdge;
@@ -70,7 +110,14 @@ Occupancy classify(const MinMaxGrid& grid, const std::vector<glm::vec4>& table,
                 occ.voxelLo = glm::min(occ.voxelLo, b * kBrickEdge);
                 occ.voxelHi = glm::max(occ.voxelHi, glm::min((b + 1) * kBrickEdge, volumeDims));
             }
+    occ.leap = chebyshevDistance(occ.visible, occ.dims);
     return occ;
+}
+
+std::vector<std::uint8_t> deviceOccupancy(const Occupancy& occ) {
+    std::vector<std::uint8_t> bytes = occ.visible;
+    bytes.insert(bytes.end(), occ.leap.begin(), occ.leap.end());
+    return bytes;
 }
 
 } // namespace keylight

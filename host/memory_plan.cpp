@@ -182,10 +182,10 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
     if (d.images)
         base += add("data volume image (float)", n * 4, true);
     const glm::ivec3 bricks = (d.dims + kBrickEdge - 1) / kBrickEdge;
-    base +=
-        add("transfer table, occupancy grid",
-            std::uint64_t(kTransferTableSize) * 16 + std::uint64_t(bricks.x) * bricks.y * bricks.z,
-            true);
+    base += add("transfer table, occupancy grid",
+                std::uint64_t(kTransferTableSize) * 16 +
+                    std::uint64_t(kOccupancyBytesPerBrick) * bricks.x * bricks.y * bricks.z,
+                true);
     base += add("image", std::uint64_t(d.imageSize.x) * d.imageSize.y * 16, true);
 
     // The light volume, in the Renderer's order: the sweep's float volume and scratch, then the

@@ -77,7 +77,8 @@ void Renderer::upload(const void* data, std::size_t voxels, MinMaxGrid grid,
     }
     transferBuffer_ = allocate(sizeof(cl_float4) * kTransferTableSize, "the transfer function");
     minMax_ = std::move(grid);
-    occupancyBuffer_ = allocate(minMax_.minMax.size(), "the occupancy grid");
+    occupancyBuffer_ =
+        allocate(kOccupancyBytesPerBrick * minMax_.minMax.size(), "the occupancy grid");
     setTransferFunction(tf);
 }
 
@@ -130,11 +131,12 @@ void Renderer::setTransferFunction(const TransferFunction& tf) {
     });
     ctx_->countUpload(table_.size() * sizeof(glm::vec4));
     occupancy_ = classify(minMax_, table_, dims_);
+    const std::vector<std::uint8_t> occupancyBytes = deviceOccupancy(occupancy_);
     withClErrors("uploading the occupancy grid", [&] {
-        ctx_->queue().enqueueWriteBuffer(occupancyBuffer_, CL_TRUE, 0, occupancy_.visible.size(),
-                                         occupancy_.visible.data());
+        ctx_->queue().enqueueWriteBuffer(occupancyBuffer_, CL_TRUE, 0, occupancyBytes.size(),
+                                         occupancyBytes.data());
     });
-    ctx_->countUpload(occupancy_.visible.size());
+    ctx_->countUpload(occupancyBytes.size());
     ++transferVersion_;
 }
 

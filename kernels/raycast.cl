@@ -398,6 +398,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
         i = max((lanei)(0), kl_convert_lanei_sat(ceil((vt0 - t0) / step - 0.5f)));
     }
     const float3 brick = (float)p.bricks.w * p.spacing.xyz;
+    __global const uchar* leapGrid = occupancy + (size_t)p.bricks.x * p.bricks.y * p.bricks.z;
 #endif
 #ifdef KL_PART
     { // only the t range that crosses this part's slab, one step wider
@@ -442,20 +443,25 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             const lanei by = clamp(kl_convert_lanei(uy * inv), 0, p.bricks.y - 1);
             const lanei bz = clamp(kl_convert_lanei(uz * inv), 0, p.bricks.z - 1);
             const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
-            occupied = kl_gather_occupancy(occupancy, bi) != 0;
+            // The leap grid, after the visible flags (host/empty_space.h): 0 where visible, else
+            // the Chebyshev distance d to the nearest visible brick.
+            const lanei d = kl_gather_occupancy(leapGrid, bi);
+            occupied = d == 0;
 #ifdef KL_PREINTEGRATED
             const lanei leap = active & !occupied & prevEmpty;
 #else
             const lanei leap = active & !occupied;
 #endif
             if (kl_any(leap)) {
-                // Leap to the first sample past this brick (at least one sample on).
-                const lanef lox = kl_convert_lanef(bx) * brick.x - h.x;
-                const lanef loy = kl_convert_lanef(by) * brick.y - h.y;
-                const lanef loz = kl_convert_lanef(bz) * brick.z - h.z;
-                const lanef ex = fmax((lox - ox) * ix, (lox + brick.x - ox) * ix);
-                const lanef ey = fmax((loy - oy) * iy, (loy + brick.y - oy) * iy);
-                const lanef ez = fmax((loz - oz) * iz, (loz + brick.z - oz) * iz);
+                // Leap to the first sample past the cube of bricks less than d from this one, all
+                // empty (at least one sample on).
+                const lanef r = kl_convert_lanef(d - 1), w = 2.0f * r + 1.0f;
+                const lanef lox = (kl_convert_lanef(bx) - r) * brick.x - h.x;
+                const lanef loy = (kl_convert_lanef(by) - r) * brick.y - h.y;
+                const lanef loz = (kl_convert_lanef(bz) - r) * brick.z - h.z;
+                const lanef ex = fmax((lox - ox) * ix, (lox + w * brick.x - ox) * ix);
+                const lanef ey = fmax((loy - oy) * iy, (loy + w * brick.y - oy) * iy);
+                const lanef ez = fmax((loz - oz) * iz, (loz + w * brick.z - oz) * iz);
                 const lanef tExit = fmin(fmin(ex, ey), ez);
                 const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
                 i = select(i, max(i, to), leap);

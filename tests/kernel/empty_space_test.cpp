@@ -57,24 +57,74 @@ TEST_CASE("skipping empty space gives the same image and light volume", "[skip]"
     }
 }
 
-TEST_CASE("the leap over an empty brick lands on the first sample past it", "[skip]") {
-    // Voxels 0..1 and 17.. are semi-opaque, 2..16 empty: brick [8, 16) is empty (its trilinear
-    // footprint, voxels 7..16, is 0) between two visible ones, so rays along x leap over it. With
-    // steps longer than half a voxel the first sample past x = 16 can sit in [16.5, 17.5) or
-    // beyond, where voxel 17 already counts: a leap that lands one sample late misses it.
+TEST_CASE("the leap grid is the Chebyshev distance to the nearest visible brick", "[skip]") {
+    // A few bright voxels scattered in a volume of zeros: every empty brick's leap is the
+    // distance, in bricks, to the nearest visible one, counted by brute force (a larger value
+    // would leap over visible bricks, a smaller one only costs leaps).
+    const glm::ivec3 n(7 * kBrickEdge + 3, 5 * kBrickEdge + 1, 6 * kBrickEdge);
+    const std::vector<glm::ivec3> bright = {
+        {1, 2, 3}, {n.x - 1, n.y / 2, n.z / 3}, {4 * kBrickEdge, 3 * kBrickEdge - 1, n.z - 2}};
+    const Volume v = test::volumeFrom(n, {1, 1, 1}, [&](int x, int y, int z) {
+        return std::count(bright.begin(), bright.end(), glm::ivec3(x, y, z)) ? 1.0f : 0.0f;
+    });
+    TransferFunction tf = test::rampTf({1, 1, 1}, {1, 1, 1}, 0.0, 1.0);
+    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    const Occupancy occ = classify(buildMinMaxGrid(v), tf.table(1024), v.dims);
+    const glm::ivec3 d = occ.dims;
+    REQUIRE(occ.leap.size() == occ.visible.size());
+    const auto at = [&](int x, int y, int z) { return (std::size_t(z) * d.y + y) * d.x + x; };
+    long visible = 0, far = 0;
+    for (int z = 0; z < d.z; ++z)
+        for (int y = 0; y < d.y; ++y)
+            for (int x = 0; x < d.x; ++x) {
+                int nearest = 255;
+                for (int vz = 0; vz < d.z; ++vz)
+                    for (int vy = 0; vy < d.y; ++vy)
+                        for (int vx = 0; vx < d.x; ++vx)
+                            if (occ.visible[at(vx, vy, vz)] != 0)
+                                nearest =
+                                    std::min(nearest, std::max({std::abs(x - vx), std::abs(y - vy),
+                                                                std::abs(z - vz)}));
+                INFO("brick " << x << " " << y << " " << z);
+                REQUIRE(int(occ.leap[at(x, y, z)]) == nearest);
+                visible += nearest == 0;
+                far += nearest >= 3;
+            }
+    CHECK(visible > 0);
+    CHECK(far > 0); // some leaps cross several bricks
+    const std::vector<std::uint8_t> bytes = deviceOccupancy(occ);
+    REQUIRE(bytes.size() == kOccupancyBytesPerBrick * occ.visible.size());
+    CHECK(std::equal(occ.visible.begin(), occ.visible.end(), bytes.begin()));
+    CHECK(std::equal(occ.leap.begin(), occ.leap.end(), bytes.begin() + occ.visible.size()));
+}
+
+TEST_CASE("the leap over empty bricks lands on the first sample past them", "[skip]") {
+    // With e = kBrickEdge: voxels x <= 1 and x > 4e are semi-opaque, the rest empty: bricks
+    // [e, 2e), [2e, 3e) and [3e, 4e) are empty (their trilinear footprints, voxels e - 1 .. 4e,
+    // are 0) between two visible ones, and the middle one leaps over all three at once (its
+    // leap is 2), so rays along x cross them in two leaps. With steps longer than half a voxel
+    // the first sample past x = 4e can sit in [4e + 0.5, 4e + 1.5) or beyond, where voxel 4e + 1
+    // already counts: a leap that lands one sample late (or a brick too far) misses it.
     // Orthographic rays along +x, several sample spacings, both ray-cast kernels, skipping on and
     // off, each against the reference.
     auto ctx = test::testContext();
-    const Volume v = test::volumeFrom(
-        {32, 10, 10}, {1, 1, 1}, [](int x, int, int) { return x <= 1 || x >= 17 ? 0.6f : 0.0f; });
+    const int e = kBrickEdge;
+    const Volume v = test::volumeFrom({6 * e, 10, 10}, {1, 1, 1}, [&](int x, int, int) {
+        return x <= 1 || x > 4 * e ? 0.6f : 0.0f;
+    });
     // Transparent up to f = 0.2, so the zeros classify as empty (the lookup blends two entries).
     TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {1, 0.8, 0.6}, 0.0, 1.0);
     tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
     Renderer renderer(ctx, v, tf);
-    REQUIRE(renderer.occupancy().dims == glm::ivec3(4, 2, 2));
-    for (int z = 0; z < 2; ++z)
-        for (int y = 0; y < 2; ++y)
-            REQUIRE(renderer.occupancy().visible[(z * 2 + y) * 4 + 1] == 0); // bricks x in [8, 16)
+    const Occupancy& occ = renderer.occupancy();
+    REQUIRE(occ.dims.x == 6);
+    for (int z = 0; z < occ.dims.z; ++z)
+        for (int y = 0; y < occ.dims.y; ++y)
+            for (int x = 1; x <= 3; ++x) {
+                const std::size_t i = (std::size_t(z) * occ.dims.y + y) * occ.dims.x + x;
+                REQUIRE(occ.visible[i] == 0);
+                REQUIRE(int(occ.leap[i]) == std::min(x, 4 - x)); // bricks x in [e, 4e)
+            }
     int compared = 0;
     for (bool lanes : {true, false})
         for (bool skip : {true, false})
