@@ -459,11 +459,19 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef lox = (kl_convert_lanef(bx) - r) * brick.x - h.x;
                 const lanef loy = (kl_convert_lanef(by) - r) * brick.y - h.y;
                 const lanef loz = (kl_convert_lanef(bz) - r) * brick.z - h.z;
-                const lanef ex = fmax((lox - ox) * ix, (lox + w * brick.x - ox) * ix);
-                const lanef ey = fmax((loy - oy) * iy, (loy + w * brick.y - oy) * iy);
-                const lanef ez = fmax((loz - oz) * iz, (loz + w * brick.z - oz) * iz);
+                // A ray parallel to an axis never leaves the cube that way; on a face of it the
+                // slab formula gives 0 * inf (NaN) and -inf for d = -0 (empty_space_test.cpp).
+                const lanef ex = select(fmax((lox - ox) * ix, (lox + w * brick.x - ox) * ix),
+                                        (lanef)(INFINITY), dx == 0.0f);
+                const lanef ey = select(fmax((loy - oy) * iy, (loy + w * brick.y - oy) * iy),
+                                        (lanef)(INFINITY), dy == 0.0f);
+                const lanef ez = select(fmax((loz - oz) * iz, (loz + w * brick.z - oz) * iz),
+                                        (lanef)(INFINITY), dz == 0.0f);
                 const lanef tExit = fmin(fmin(ex, ey), ez);
-                const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
+                // The last sample before the exit, - 1 in float: an integer - 1 wraps INT_MIN
+                // (tExit behind the eye) to INT_MAX, and i + 1 then back to INT_MIN, before
+                // the ray, for ever.
+                const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f) - 1.0f);
                 i = select(i, max(i, to), leap);
             }
 #ifdef KL_PREINTEGRATED

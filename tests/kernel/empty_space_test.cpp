@@ -154,3 +154,56 @@ TEST_CASE("the leap over empty bricks lands on the first sample past them", "[sk
             }
     CHECK(compared == 24);
 }
+
+TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
+    // With e = kBrickEdge: voxels x <= 1 and x >= 7e + 2 are semi-opaque, bricks 1 .. 6 between
+    // them empty (leaps 1, 2, 3, 3, 2, 1). The centre ray of an odd image along +-x runs on the
+    // faces y = z = 2e between bricks, its direction's y and z are +0 or -0, so the leap's slab
+    // test there is 0 * inf; a leap computed from it went back before the ray, and the march
+    // never ended (the pre-integration tests' thin shell hung so). Every integration, lanes and
+    // one ray per work-item: the same image as without skipping, and the reference's. (One
+    // pixel: the 3 x 3 image's side rays graze the volume's own faces, a case of its own.)
+    auto ctx = test::testContext();
+    const int e = kBrickEdge;
+    const Volume v = test::volumeFrom({8 * e, 4 * e, 4 * e}, {1, 1, 1}, [&](int x, int, int) {
+        return x <= 1 || x >= 7 * e + 2 ? 0.6f : 0.0f;
+    });
+    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
+    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    Renderer renderer(ctx, v, tf);
+    const Occupancy& occ = renderer.occupancy();
+    REQUIRE(occ.dims == glm::ivec3(8, 4, 4));
+    REQUIRE(int(occ.leap[(2 * 4 + 2) * 8 + 6]) == 1); // the brick next to the near plane
+    int compared = 0;
+    for (Integration integration :
+         {Integration::Riemann, Integration::Preintegrated, Integration::Split})
+        for (bool lanes : {true, false})
+            for (double azimuth : {0.0, 180.0})
+                for (bool ortho : {true, false}) {
+                    renderer.setLaneRaycast(lanes);
+                    RenderParams p;
+                    p.mode = Mode::Local;
+                    p.width = p.height = 1;
+                    p.camera.orthographic = ortho;
+                    p.camera.azimuthDeg = azimuth;
+                    p.camera.elevationDeg = 0;
+                    p.earlyTermination = 0.0;
+                    p.integration = integration;
+                    renderer.setEmptySpaceSkipping(true);
+                    const Image a = renderer.render(p);
+                    renderer.setEmptySpaceSkipping(false);
+                    const Image b = renderer.render(p);
+                    const Image ref = reference::render(v, renderer.transferTable(), p);
+                    double m = 0.0;
+                    for (std::size_t i = 0; i < a.rgb.size(); ++i)
+                        m = std::fmax(m, double(std::abs(a.rgb[i] - ref.rgb[i])));
+                    INFO(integrationName(integration)
+                         << (lanes ? " lanes" : " one ray per work-item") << " azimuth " << azimuth
+                         << (ortho ? " ortho" : " perspective") << ": max abs " << m);
+                    CHECK(a.rgb == b.rgb);
+                    CHECK(std::isfinite(a.rgb[0]));
+                    CHECK(m <= 5e-4); // the image agreement bound (tests/image)
+                    ++compared;
+                }
+    CHECK(compared == 24);
+}
