@@ -10,10 +10,11 @@ target_compile_definitions(keylight_test_main PUBLIC
   KEYLIGHT_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_include_directories(keylight_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 
-# keylight_add_test(NAME name LABELS l... SOURCES s... LIBS lib... [ARGS catch-args...])
+# keylight_add_test(NAME name LABELS l... SOURCES s... LIBS lib... [ARGS catch-args...]
+#                   [TIMEOUT seconds])
 # One ctest entry per call; exit code 77 means "skipped, with the reason printed".
 function(keylight_add_test)
-  cmake_parse_arguments(T "" "NAME;TARGET" "LABELS;SOURCES;LIBS;ARGS;ENV" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;TARGET;TIMEOUT" "LABELS;SOURCES;LIBS;ARGS;ENV" ${ARGN})
   if(NOT T_TARGET)
     set(T_TARGET ${T_NAME})
   endif()
@@ -24,6 +25,9 @@ function(keylight_add_test)
   add_test(NAME ${T_NAME} COMMAND ${T_TARGET} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77
     ENVIRONMENT "${T_ENV}")
+  if(T_TIMEOUT)
+    set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT})
+  endif()
 endfunction()
 
 set(KEYLIGHT_TEST_DIRS io compare reference kernel image cli stress viewer bundle python package distributed CACHE STRING "Test folders to build")

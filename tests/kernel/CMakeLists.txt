@@ -57,6 +57,14 @@ target_link_libraries(kernel_tests PRIVATE keylight_test_main keylight_test_cl k
   keylight_flags)
 # The lane kernels run on buffer devices only: the image-sampling entries leave their [lanes] cases
 # out (run there, they skip with exit 77).
+# A timeout, so that a kernel that never ends fails in minutes, not at CI's 90: the slowest entries
+# (kernel_preintegration_*) take about 2 min alone and up to about 4 min beside another under
+# ctest -j2 on the 2-core machine; 10 min is 2.5 times that. Debug and sanitizer builds run the
+# host's reference renders several times slower: 4 times as long there.
+set(kernel_timeout 600)
+if(KEYLIGHT_SANITIZE OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set(kernel_timeout 2400)
+endif()
 foreach(sampling buffer image)
   set(spec "")
   if(sampling STREQUAL "image")
@@ -64,6 +72,6 @@ foreach(sampling buffer image)
   endif()
   foreach(group build shape light raycast preintegration recompute skip storage storage-half-g memory data)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
-      ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
+      ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}" TIMEOUT ${kernel_timeout})
   endforeach()
 endforeach()
