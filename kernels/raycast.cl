@@ -321,6 +321,19 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
+#if defined(KL_PREINTEGRATED) && defined(KL_SKIP_EMPTY)
+// The grids' point at sample i - 1 of the ray o + t d (samples at t0 + (i + 0.5) step): after a
+// leap the segment into sample i has no carried f_b (nor g_b), so they are sampled again there.
+KL_INLINE kl_point kl_previous_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
+                                     lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
+    const float3 h = p->halfExtent.xyz;
+    const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
+    return kl_point_at(n, (ox + tb * dx + h.x) * p->invSpacing.x,
+                       (oy + tb * dy + h.y) * p->invSpacing.y,
+                       (oz + tb * dz + h.z) * p->invSpacing.z);
+}
+#endif
+
 __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
                       __global const float* transfer, __global const uchar* occupancy,
                       __global float4* image, RaycastParams p, __global const float* segments) {
@@ -514,10 +527,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
-                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
-                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
-                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
 #ifdef KL_CUE_O
                 gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), refetch);
@@ -573,10 +583,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
-                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
-                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
-                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
             }
             prevEmpty = select(prevEmpty, !occupied, work);
