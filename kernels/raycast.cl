@@ -412,6 +412,19 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     }
     const float3 brick = (float)p.bricks.w * p.spacing.xyz;
     __global const uchar* leapGrid = occupancy + (size_t)p.bricks.x * p.bricks.y * p.bricks.z;
+#ifdef KL_PREINTEGRATED
+    // A segment is leapt over only where all of it lies in empty bricks: its end's brick at least
+    // 1 + the bricks a step can cross (ceil(step / brick)) from every visible one. Pre-integrated
+    // alone, 1 where a step stays within neighbours: their f ranges overlap, so f_b to f_e is
+    // transparent whatever brick the segment cuts; split reads f at the midpoint, which can lie
+    // in a third, visible one (empty_space_test.cpp).
+    const float crossed = ceil(step / fmin(fmin(brick.x, brick.y), brick.z));
+#ifdef KL_SPLIT
+    const int minLeap = 1 + (int)crossed;
+#else
+    const int minLeap = crossed <= 1.0f ? 1 : 1 + (int)crossed;
+#endif
+#endif
 #endif
 #ifdef KL_PART
     { // only the t range that crosses this part's slab, one step wider
@@ -461,7 +474,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             const lanei d = kl_gather_occupancy(leapGrid, bi);
             occupied = d == 0;
 #ifdef KL_PREINTEGRATED
-            const lanei leap = active & !occupied & prevEmpty;
+            const lanei leap = active & (d >= minLeap) & prevEmpty;
 #else
             const lanei leap = active & !occupied;
 #endif

@@ -207,3 +207,49 @@ TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
                 }
     CHECK(compared == 24);
 }
+
+TEST_CASE("a segment that cuts a visible brick's corner is not leapt over", "[skip]") {
+    // Bright 2 x 2 x 2 voxel cores (offsets 1, 2 in their brick, outside every neighbour's
+    // one-voxel apron) in a quarter of the bricks, zeros elsewhere: every other brick is empty,
+    // and oblique rays at long steps have consecutive samples in two empty bricks while the
+    // segment between them (its midpoint, for split) cuts a visible one.
+    const int e = kBrickEdge;
+    const Volume v = test::volumeFrom({6 * e, 6 * e, 6 * e}, {1, 1, 1}, [&](int x, int y, int z) {
+        const int bx = x / e, by = y / e, bz = z / e;
+        const bool lit = (bx * 7 + by * 13 + bz * 5) % 4 == 0;
+        const auto core = [&](int c) { return c % e == 1 || c % e == 2; };
+        return lit && core(x) && core(y) && core(z) ? 0.8f : 0.0f;
+    });
+    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
+    tf.opacity = {{0.0, 0.0}, {0.05, 0.0}, {0.3, 0.9}, {1.0, 0.9}};
+    Renderer renderer(test::testContext(), v, tf);
+    test::applyTestVariant(renderer);
+    int differing = 0;
+    for (Integration integration : {Integration::Preintegrated, Integration::Split})
+        for (double step : {1.5, 2.5, 3.3})
+            for (bool ortho : {true, false}) {
+                RenderParams p;
+                p.mode = Mode::Local;
+                p.width = p.height = 48;
+                p.camera.orthographic = ortho;
+                p.camera.azimuthDeg = 37;
+                p.camera.elevationDeg = 23;
+                p.earlyTermination = 0.0;
+                p.stepScale = step;
+                p.integration = integration;
+                renderer.setEmptySpaceSkipping(true);
+                const Image a = renderer.render(p);
+                renderer.setEmptySpaceSkipping(false);
+                const Image b = renderer.render(p);
+                int pixels = 0;
+                for (std::size_t i = 0; i < a.rgb.size(); i += 3)
+                    pixels += a.rgb[i] != b.rgb[i] || a.rgb[i + 1] != b.rgb[i + 1] ||
+                              a.rgb[i + 2] != b.rgb[i + 2];
+                INFO(integrationName(integration)
+                     << " step " << step << (ortho ? " ortho" : " perspective") << ": " << pixels
+                     << " pixels differ");
+                CHECK(pixels == 0);
+                differing += pixels;
+            }
+    CHECK(differing == 0);
+}
