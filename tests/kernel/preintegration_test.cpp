@@ -227,41 +227,63 @@ double segmentMean(Integration integration, double a, double fb, double fm, doub
     return (ah * m1 + (1.0 - ah) * ah * m2) / a;
 }
 
+// The ray of the two closed-form cases below: f rises linearly along x (f = 0.1 + 0.05 x at
+// voxel x of 16 x 8 x 8), alpha is constant and C_tf linear from kC0 to kC1; one pixel, the ray
+// through the centre along -x from x = +8, with shading 1 (shadingOne).
+constexpr int kLinearNx = 16;
+const glm::dvec3 kC0{1.0, 0.2, 0.0}, kC1{0.0, 0.6, 1.0};
+double linearValue(double x) {
+    return 0.1 + 0.05 * x;
+}
+Volume linearVolume() {
+    return test::volumeFrom({kLinearNx, 8, 8}, {1, 1, 1},
+                            [](int x, int, int) { return float(linearValue(x)); });
+}
+RenderParams linearRay(Integration integration, double step) {
+    RenderParams p = shadingOne(integration);
+    p.width = p.height = 1;
+    p.stepScale = step;
+    return p;
+}
+// Calls sample(u, f_b, f_m, f_e) for each sample of that ray at the step, front to back: u its
+// data cell coordinate, f_m at the segment's midpoint; the first segment is the plain sample at
+// its first point (f_b = f_m = f_e). f is clamped at the border, so the segment that crosses
+// x = nx - 1/2 at step 0.7 is not linear.
+template <class Sample> void forEachLinearSample(double step, Sample sample) {
+    auto f = [](double u) { return linearValue(std::clamp(u - 0.5, 0.0, kLinearNx - 1.0)); };
+    double previous = 0.0;
+    for (int k = 0; (k + 0.5) * step < kLinearNx; ++k) {
+        const double u = kLinearNx - (k + 0.5) * step;
+        const double fe = f(u), fb = k == 0 ? fe : previous;
+        const double fm = k == 0 ? fe : f(u + 0.5 * step);
+        sample(u, fb, fm, fe);
+        previous = fe;
+    }
+}
+
 TEST_CASE("a segment of constant kappa matches the closed form", "[preintegration]") {
-    // f rises linearly along x; alpha is constant (kappa constant) and C_tf linear in f, so a
-    // segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and the self-attenuated c_seg =
-    // C_tf at f_b + (f_e - f_b) s_c, s_c = 1 / tau - e^-tau / (1 - e^-tau) the centroid of
-    // tau = -ln(1 - alpha'); the first segment of a ray is the plain sample at its first point.
-    // Split: the halves through f at the midpoint (segmentMean; f is clamped at the border, so
-    // the segment that crosses x = nx - 1/2 at step 0.7 is not linear).
+    // The linear ray (above): a segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and the
+    // self-attenuated c_seg = C_tf at f_b + (f_e - f_b) s_c, s_c = 1 / tau - e^-tau / (1 -
+    // e^-tau) the centroid of tau = -ln(1 - alpha'). Split: the halves through f at the midpoint
+    // (segmentMean).
     const double alpha = 0.3;
-    const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0}, background{0.1, 0.2, 0.3};
-    const int nx = 16;
-    auto value = [](double i) { return 0.1 + 0.05 * i; };
-    const Volume v =
-        test::volumeFrom({nx, 8, 8}, {1, 1, 1}, [&](int x, int, int) { return float(value(x)); });
-    const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
+    const glm::dvec3 background{0.1, 0.2, 0.3};
+    const Volume v = linearVolume();
+    const TransferFunction tf = test::rampTf(kC0, kC1, alpha, alpha);
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     for (Integration integration : kSegmentIntegrations)
         for (double step : {1.0, 0.7, 2.5}) {
-            RenderParams p = shadingOne(integration);
-            p.width = p.height = 1; // the ray through the centre, along -x from x = +8
-            p.stepScale = step;
+            RenderParams p = linearRay(integration, step);
             p.background = background;
-            auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
             const double a = 1.0 - std::pow(1.0 - alpha, step);
             glm::dvec3 want(0.0);
-            double t = 1.0, previous = 0.0;
-            for (int k = 0; (k + 0.5) * step < nx; ++k) {
-                const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
-                const double fe = f(u), fb = k == 0 ? fe : previous;
-                const double fm = k == 0 ? fe : f(u + 0.5 * step);
+            double t = 1.0;
+            forEachLinearSample(step, [&](double, double fb, double fm, double fe) {
                 const double mean = segmentMean(integration, a, fb, fm, fe);
-                want += t * a * (c0 + (c1 - c0) * mean);
+                want += t * a * (kC0 + (kC1 - kC0) * mean);
                 t *= 1.0 - a;
-                previous = fe;
-            }
+            });
             want += t * background;
             const Image gpu = renderer.render(p);
             const Image ref = reference::render(v, renderer.transferTable(), p);
@@ -274,47 +296,35 @@ TEST_CASE("a segment of constant kappa matches the closed form", "[preintegratio
 }
 
 TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegration]") {
-    // The constant-kappa ray of the test above with the fill light's diffuse term alone
-    // (k_a = k_s = 0, k_d = 1) and the light beside the ray at (0, 3, 0): f rises along x, so
-    // N = -x everywhere (the clamped border taps keep the gradient along +x) and the shading is
-    // |l_x| = |q_x| / |(0, 3, 0) - q|, far from linear along the ray. Each segment's colour is
-    // shaded at q = x_k + (1 - s_c) Delta (the ray runs along -x), s_c = 1 / tau - e^-tau /
-    // (1 - e^-tau).
+    // The linear ray (above) with the fill light's diffuse term alone (k_a = k_s = 0, k_d = 1)
+    // and the light beside the ray at (0, 3, 0): f rises along x, so N = -x everywhere (the
+    // clamped border taps keep the gradient along +x) and the shading is |l_x| = |q_x| /
+    // |(0, 3, 0) - q|, far from linear along the ray. Each segment's colour is shaded at
+    // q = x_k + (1 - s_c) Delta (the ray runs along -x), s_c = 1 / tau - e^-tau / (1 - e^-tau).
     const double alpha = 0.4;
-    const glm::dvec3 c0{1.0, 0.2, 0.0}, c1{0.0, 0.6, 1.0};
-    const int nx = 16;
-    auto value = [](double i) { return 0.1 + 0.05 * i; };
-    const Volume v =
-        test::volumeFrom({nx, 8, 8}, {1, 1, 1}, [&](int x, int, int) { return float(value(x)); });
-    const TransferFunction tf = test::rampTf(c0, c1, alpha, alpha);
+    const Volume v = linearVolume();
+    const TransferFunction tf = test::rampTf(kC0, kC1, alpha, alpha);
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
     for (Integration integration : kSegmentIntegrations)
         for (double step : {1.0, 0.7, 2.5}) {
-            RenderParams p = shadingOne(integration);
+            RenderParams p = linearRay(integration, step);
             p.fill.ka = 0.0;
             p.fill.kd = 1.0;
             p.fill.position = glm::dvec3(0.0, 3.0, 0.0);
-            p.width = p.height = 1;
-            p.stepScale = step;
             p.background = {0, 0, 0};
-            auto f = [&](double u) { return value(std::clamp(u - 0.5, 0.0, nx - 1.0)); };
             const double a = 1.0 - std::pow(1.0 - alpha, step);
             const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
             glm::dvec3 want(0.0);
-            double t = 1.0, previous = 0.0;
-            for (int k = 0; (k + 0.5) * step < nx; ++k) {
-                const double u = nx - (k + 0.5) * step; // data cell coordinate of the sample
-                const double fe = f(u), fb = k == 0 ? fe : previous;
-                const double fm = k == 0 ? fe : f(u + 0.5 * step);
+            double t = 1.0;
+            forEachLinearSample(step, [&](double u, double fb, double fm, double fe) {
                 const double mean = segmentMean(integration, a, fb, fm, fe);
                 // split: the halves' combined centroid, the same for a constant kappa
-                const double qx = u + (1.0 - sc) * step - 0.5 * nx; // box frame, centred
+                const double qx = u + (1.0 - sc) * step - 0.5 * kLinearNx; // box frame, centred
                 const double shading = std::abs(qx) / std::sqrt(qx * qx + 9.0);
-                want += t * a * shading * (c0 + (c1 - c0) * mean);
+                want += t * a * shading * (kC0 + (kC1 - kC0) * mean);
                 t *= 1.0 - a;
-                previous = fe;
-            }
+            });
             const Image gpu = renderer.render(p);
             const Image ref = reference::render(v, renderer.transferTable(), p);
             INFO(integrationName(integration) << " step " << step);
