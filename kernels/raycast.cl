@@ -413,17 +413,13 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     const float3 brick = (float)p.bricks.w * p.spacing.xyz;
     __global const uchar* leapGrid = occupancy + (size_t)p.bricks.x * p.bricks.y * p.bricks.z;
 #ifdef KL_PREINTEGRATED
-    // A segment is leapt over only where all of it lies in empty bricks: its end's brick at least
-    // 1 + the bricks a step can cross (ceil(step / brick)) from every visible one. Pre-integrated
-    // alone, 1 where a step stays within neighbours: their f ranges overlap, so f_b to f_e is
-    // transparent whatever brick the segment cuts; split reads f at the midpoint, which can lie
-    // in a third, visible one (empty_space_test.cpp).
+    // A segment is leapt over only where it is transparent. A step within neighbouring bricks:
+    // their f ranges overlap, so f_b to f_e (and, split, to and from f_m when the midpoint's
+    // brick is empty too, checked below) is transparent whatever brick the segment cuts; a
+    // longer step: its end's brick at least 1 + ceil(step / brick) from every visible one, so
+    // all of it lies in empty bricks (empty_space_test.cpp).
     const float crossed = ceil(step / fmin(fmin(brick.x, brick.y), brick.z));
-#ifdef KL_SPLIT
-    const int minLeap = 1 + (int)crossed;
-#else
     const int minLeap = crossed <= 1.0f ? 1 : 1 + (int)crossed;
-#endif
 #endif
 #endif
 #ifdef KL_PART
@@ -474,7 +470,20 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             const lanei d = kl_gather_occupancy(leapGrid, bi);
             occupied = d == 0;
 #ifdef KL_PREINTEGRATED
-            const lanei leap = active & (d >= minLeap) & prevEmpty;
+            lanei leap = active & (d >= minLeap) & prevEmpty;
+#ifdef KL_SPLIT
+            if (kl_any(leap)) { // the midpoint's brick, half a step back
+                const float back = -0.5f * step;
+                const lanei mx = clamp(kl_convert_lanei((ux + back * dx * p.invSpacing.x) * inv),
+                                       0, p.bricks.x - 1);
+                const lanei my = clamp(kl_convert_lanei((uy + back * dy * p.invSpacing.y) * inv),
+                                       0, p.bricks.y - 1);
+                const lanei mz = clamp(kl_convert_lanei((uz + back * dz * p.invSpacing.z) * inv),
+                                       0, p.bricks.z - 1);
+                leap = leap & (kl_gather_occupancy(leapGrid, (mz * p.bricks.y + my) * p.bricks.x +
+                                                                 mx) != 0);
+            }
+#endif
 #else
             const lanei leap = active & !occupied;
 #endif
