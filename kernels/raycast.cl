@@ -321,6 +321,19 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
+#if defined(KL_PREINTEGRATED) && defined(KL_SKIP_EMPTY)
+// The grids' point at sample i - 1 of the ray o + t d (samples at t0 + (i + 0.5) step): after a
+// leap the segment into sample i has no carried f_b (nor g_b), so they are sampled again there.
+KL_INLINE kl_point kl_previous_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
+                                     lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
+    const float3 h = p->halfExtent.xyz;
+    const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
+    return kl_point_at(n, (ox + tb * dx + h.x) * p->invSpacing.x,
+                       (oy + tb * dy + h.y) * p->invSpacing.y,
+                       (oz + tb * dz + h.z) * p->invSpacing.z);
+}
+#endif
+
 __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID light,
                       __global const float* transfer, __global const uchar* occupancy,
                       __global float4* image, RaycastParams p, __global const float* segments) {
@@ -398,6 +411,16 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
         i = max((lanei)(0), kl_convert_lanei_sat(ceil((vt0 - t0) / step - 0.5f)));
     }
     const float3 brick = (float)p.bricks.w * p.spacing.xyz;
+    __global const uchar* leapGrid = occupancy + (size_t)p.bricks.x * p.bricks.y * p.bricks.z;
+#ifdef KL_PREINTEGRATED
+    // A segment is leapt over only where it is transparent. A step within neighbouring bricks:
+    // their f ranges overlap, so f_b to f_e (and, split, to and from f_m when the midpoint's
+    // brick is empty too, checked below) is transparent whatever brick the segment cuts; a
+    // longer step: its end's brick at least 1 + ceil(step / brick) from every visible one, so
+    // all of it lies in empty bricks (empty_space_test.cpp).
+    const float crossed = ceil(step / fmin(fmin(brick.x, brick.y), brick.z));
+    const int minLeap = crossed <= 1.0f ? 1 : 1 + (int)crossed;
+#endif
 #endif
 #ifdef KL_PART
     { // only the t range that crosses this part's slab, one step wider
@@ -442,22 +465,48 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             const lanei by = clamp(kl_convert_lanei(uy * inv), 0, p.bricks.y - 1);
             const lanei bz = clamp(kl_convert_lanei(uz * inv), 0, p.bricks.z - 1);
             const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
-            occupied = kl_gather_occupancy(occupancy, bi) != 0;
+            // The leap grid, after the visible flags (host/empty_space.h): 0 where visible, else
+            // the Chebyshev distance d to the nearest visible brick.
+            const lanei d = kl_gather_occupancy(leapGrid, bi);
+            occupied = d == 0;
 #ifdef KL_PREINTEGRATED
-            const lanei leap = active & !occupied & prevEmpty;
+            lanei leap = active & (d >= minLeap) & prevEmpty;
+#ifdef KL_SPLIT
+            if (kl_any(leap)) { // the midpoint's brick, half a step back
+                const float back = -0.5f * step;
+                const lanei mx = clamp(kl_convert_lanei((ux + back * dx * p.invSpacing.x) * inv),
+                                       0, p.bricks.x - 1);
+                const lanei my = clamp(kl_convert_lanei((uy + back * dy * p.invSpacing.y) * inv),
+                                       0, p.bricks.y - 1);
+                const lanei mz = clamp(kl_convert_lanei((uz + back * dz * p.invSpacing.z) * inv),
+                                       0, p.bricks.z - 1);
+                leap = leap & (kl_gather_occupancy(leapGrid, (mz * p.bricks.y + my) * p.bricks.x +
+                                                                 mx) != 0);
+            }
+#endif
 #else
             const lanei leap = active & !occupied;
 #endif
             if (kl_any(leap)) {
-                // Leap to the first sample past this brick (at least one sample on).
-                const lanef lox = kl_convert_lanef(bx) * brick.x - h.x;
-                const lanef loy = kl_convert_lanef(by) * brick.y - h.y;
-                const lanef loz = kl_convert_lanef(bz) * brick.z - h.z;
-                const lanef ex = fmax((lox - ox) * ix, (lox + brick.x - ox) * ix);
-                const lanef ey = fmax((loy - oy) * iy, (loy + brick.y - oy) * iy);
-                const lanef ez = fmax((loz - oz) * iz, (loz + brick.z - oz) * iz);
+                // Leap to the first sample past the cube of bricks less than d from this one, all
+                // empty (at least one sample on).
+                const lanef r = kl_convert_lanef(d - 1), w = 2.0f * r + 1.0f;
+                const lanef lox = (kl_convert_lanef(bx) - r) * brick.x - h.x;
+                const lanef loy = (kl_convert_lanef(by) - r) * brick.y - h.y;
+                const lanef loz = (kl_convert_lanef(bz) - r) * brick.z - h.z;
+                // A ray parallel to an axis never leaves the cube that way; on a face of it the
+                // slab formula gives 0 * inf (NaN) and -inf for d = -0 (empty_space_test.cpp).
+                const lanef ex = select(fmax((lox - ox) * ix, (lox + w * brick.x - ox) * ix),
+                                        (lanef)(INFINITY), dx == 0.0f);
+                const lanef ey = select(fmax((loy - oy) * iy, (loy + w * brick.y - oy) * iy),
+                                        (lanef)(INFINITY), dy == 0.0f);
+                const lanef ez = select(fmax((loz - oz) * iz, (loz + w * brick.z - oz) * iz),
+                                        (lanef)(INFINITY), dz == 0.0f);
                 const lanef tExit = fmin(fmin(ex, ey), ez);
-                const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f)) - 1;
+                // The last sample before the exit, - 1 in float: an integer - 1 wraps INT_MIN
+                // (tExit behind the eye) to INT_MAX, and i + 1 then back to INT_MIN, before
+                // the ray, for ever.
+                const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f) - 1.0f);
                 i = select(i, max(i, to), leap);
             }
 #ifdef KL_PREINTEGRATED
@@ -500,10 +549,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
-                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
-                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
-                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
 #ifdef KL_CUE_O
                 gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), refetch);
@@ -559,10 +605,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
-                const kl_point atb = kl_point_at(n, (ox + tb * dx + h.x) * p.invSpacing.x,
-                                                 (oy + tb * dy + h.y) * p.invSpacing.y,
-                                                 (oz + tb * dz + h.z) * p.invSpacing.z);
+                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
             }
             prevEmpty = select(prevEmpty, !occupied, work);
