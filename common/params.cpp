@@ -81,6 +81,8 @@ const char* integrationName(Integration integration) {
         return "preintegrated";
     case Integration::Split:
         return "split";
+    case Integration::SplitBox:
+        return "split-box";
     default:
         return "riemann";
     }
@@ -90,7 +92,8 @@ std::optional<Integration> parseIntegration(const std::string& name) {
     std::string key = name;
     std::transform(key.begin(), key.end(), key.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
-    for (Integration i : {Integration::Riemann, Integration::Preintegrated, Integration::Split})
+    for (Integration i : {Integration::Riemann, Integration::Preintegrated, Integration::Split,
+                          Integration::SplitBox})
         if (key == integrationName(i))
             return i;
     return std::nullopt;

@@ -45,9 +45,11 @@ const std::vector<Storage>& allStorages();
 enum class Integration {
     Riemann,       ///< one classified sample per step (M21)
     Preintegrated, ///< the segment between two samples, f linear in between (M24)
-    Split ///< the segment through the data at its midpoint: two pre-integrated halves, S per half
+    Split, ///< the segment through the data at its midpoint: two pre-integrated halves, S per half
+    SplitBox ///< split, the first segment from the box entry and the last to the box exit
 };
-const char* integrationName(Integration integration); ///< "riemann", "preintegrated", "split"
+/// "riemann", "preintegrated", "split", "split-box"
+const char* integrationName(Integration integration);
 std::optional<Integration> parseIntegration(const std::string& name); ///< any case
 
 /// World axis used as "up" by the orbit camera.

@@ -521,11 +521,19 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
             const kl_point atm = kl_point_at(n, (ox + tm * dx + h.x) * p.invSpacing.x,
                                              (oy + tm * dy + h.y) * p.invSpacing.y, mz);
-            const lanef fm = select(f, kl_ray_data(volume, n, &atm), hasPrev);
-            fb = select(f, fb, hasPrev);
+#ifdef KL_SPLIT_BOX
+            // split-box: the ray's first segment is half 2 alone, from the box entry (the
+            // midpoint of sample 0 is t0) to the sample; half 1 is empty (KL_HALF1 below).
+            const lanei entry = work & !hasPrev & (i == 0);
+            const lanei withMid = hasPrev | entry;
+#else
+            const lanei withMid = hasPrev;
+#endif
+            const lanef fm = select(f, kl_ray_data(volume, n, &atm), withMid);
+            fb = select(fm, fb, hasPrev);
 #ifdef KL_CUE_O
-            const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), hasPrev);
-            gb = select(ge, gb, hasPrev);
+            const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), withMid);
+            gb = select(gm, gb, hasPrev);
             gPrev = select(gPrev, ge, work);
 #endif
             fPrev = select(fPrev, f, work);
@@ -547,12 +555,24 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #define KL_ENTRY(r0, r1, wr, wc, c)                                                                \
     mix(mix(kl_gather(segments, (r0) + (c)), kl_gather(segments, (r0) + 5 + (c)), wc),             \
         mix(kl_gather(segments, (r1) + (c)), kl_gather(segments, (r1) + 5 + (c)), wc), wr)
+#ifdef KL_SPLIT_BOX
+#define KL_HALF1(c) select(KL_ENTRY(h10, h11, wb, wm, c), (lanef)(0.0f), entry)
+#else
 #define KL_HALF1(c) KL_ENTRY(h10, h11, wb, wm, c)
+#endif
 #define KL_HALF2(c) KL_ENTRY(h20, h21, wm, we, c)
             const lanef alpha1 = KL_HALF1(3), alpha2 = KL_HALF2(3);
             const lanei flat = (fb == fm) & (fm == f);
+#ifdef KL_SPLIT_BOX
+            // The last sample takes on the tail to the box exit (below).
+            const lanef tail = t1 - t;
+            const lanei last = tail <= step;
+            const lanei shade =
+                work & (select((alpha1 > 0.0f) | (alpha2 > 0.0f), alphaTf > 0.0f, flat) | last);
+#else
             const lanei shade =
                 work & select((alpha1 > 0.0f) | (alpha2 > 0.0f), alphaTf > 0.0f, flat);
+#endif
 #else
             // M24: f_b at the previous sample, carried, or sampled again after a leap.
             lanef fb = select(f, fPrev, havePrev);
@@ -607,6 +627,11 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                                   0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
                 lanef s2 = s1;
                 lanef alpha = -expm1(logT);
+#ifdef KL_SPLIT_BOX
+                // A constant first segment of split-box is its half 2 alone.
+                alpha = select(alpha, -expm1(-tauH), entry);
+                centroid = select(centroid, 0.5f * (1.0f + s2), entry);
+#endif
                 // Otherwise the halves: alpha = 1 - (1 - alpha_1)(1 - alpha_2), s_h = (alpha s)_h
                 // / alpha_h, the segment's centroid from both.
                 const lanei segment = shade & !flat;
@@ -616,7 +641,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 s2 = select(s2, KL_HALF2(4) / a2, segment);
                 const lanef behind = 1.0f - alpha1; // half 2 seen through half 1
                 const lanef aSeg = alpha1 + behind * alpha2;
+#ifdef KL_SPLIT_BOX
+                // (a segment shaded for its tail alone is transparent itself)
+                const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment & (aSeg > 0.0f));
+#else
                 const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
+#endif
                 alpha = select(alpha, aSeg, segment);
                 centroid = select(
                     centroid,
@@ -629,6 +659,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef aH = -expm1(-tauH);
                 const lanef wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
                 lanef segS = mix(shape2, shape1, wH);
+#ifdef KL_SPLIT_BOX
+                segS = select(segS, shape2, entry);
+#endif
                 segS = select(segS, (lanef)(1.0f), segment);
 #else
                 const lanef shape1 = 1.0f, shape2 = 1.0f;
@@ -640,6 +673,53 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                             segment);
                 cb = select(cb, (KL_HALF1(2) * shape1 + behind * KL_HALF2(2) * shape2) * inv,
                             segment);
+#ifdef KL_SPLIT_BOX
+                // The last sample: the tail from it to the box exit, constant at f and g at the
+                // tail's middle (the plain sample's alpha over the tail's length, centroid at
+                // the middle), seen through the segment.
+                const lanei folds = shade & last;
+                if (kl_any(folds)) {
+                    const lanef tt = t + 0.5f * tail;
+#ifdef KL_PART
+                    const lanef ttz = (oz + tt * dz + h.z) * p.invSpacing.z - (float)p.part.z;
+#else
+                    const lanef ttz = (oz + tt * dz + h.z) * p.invSpacing.z;
+#endif
+                    const kl_point att = kl_point_at(n, (ox + tt * dx + h.x) * p.invSpacing.x,
+                                                     (oy + tt * dy + h.y) * p.invSpacing.y, ttz);
+                    const lanef ft = kl_ray_data(volume, n, &att);
+                    const lanef xt = clamp(ft, 0.0f, 1.0f) * (float)(size - 1);
+                    const lanei it = min(kl_convert_lanei(xt), size - 2);
+                    const lanef wt = xt - kl_convert_lanef(it);
+                    const lanei kt = it * 4;
+                    const lanef at =
+                        mix(kl_gather(transfer, kt + 3), kl_gather(transfer, kt + 7), wt);
+#ifdef KL_CUE_O
+                    const lanef sSeg = segS;
+                    const lanef sTail =
+                        clamp(kl_ray_shape(shape, n, &att, p.shapeDecode) + p.shading.x, 0.0f, 1.0f);
+                    segS = select(segS, (lanef)(1.0f), folds);
+#else
+                    const lanef sSeg = 1.0f, sTail = 1.0f;
+#endif
+                    const lanef logTt = fmax(log1p(-clamp(at, 0.0f, 1.0f)), -16.118095651f);
+                    const lanef aTail = -expm1(logTt * fmax(tail, 0.0f) * p.march.y / step);
+                    const lanef wTail = select((lanef)(0.0f), (1.0f - alpha) * aTail, folds);
+                    const lanef aAll = alpha + wTail;
+                    const lanef invAll = 1.0f / select((lanef)(1.0f), aAll, aAll > 0.0f);
+                    const lanef tr = mix(kl_gather(transfer, kt), kl_gather(transfer, kt + 4), wt);
+                    const lanef tg = mix(kl_gather(transfer, kt + 1), kl_gather(transfer, kt + 5), wt);
+                    const lanef tb = mix(kl_gather(transfer, kt + 2), kl_gather(transfer, kt + 6), wt);
+                    cr = select(cr, (alpha * sSeg * cr + wTail * sTail * tr) * invAll, folds);
+                    cg = select(cg, (alpha * sSeg * cg + wTail * sTail * tg) * invAll, folds);
+                    cb = select(cb, (alpha * sSeg * cb + wTail * sTail * tb) * invAll, folds);
+                    centroid = select(centroid,
+                                      (alpha * centroid + wTail * (1.0f + 0.5f * tail / step)) *
+                                          invAll,
+                                      folds);
+                    alpha = select(alpha, aAll, folds);
+                }
+#endif
 #undef KL_HALF2
 #undef KL_HALF1
 #undef KL_ENTRY

@@ -208,7 +208,8 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
     const double delta = params.stepScale * referenceStep;
     const double phaseFactor = phase(params.phaseG, glm::dot(scene.omega, -ray.direction));
     const bool preintegrated = params.integration == Integration::Preintegrated;
-    const bool split = params.integration == Integration::Split;
+    const bool splitBox = params.integration == Integration::SplitBox;
+    const bool split = params.integration == Integration::Split || splitBox;
     glm::dvec3 colour(0.0);
     double transmittance = 1.0;
     auto shapeAt = [&](const glm::dvec3& x) {
@@ -245,33 +246,53 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
             // S per half at the half's centroid, from g linear between the three points; the
             // light and the fill light once, at the segment's opacity centroid.
             // A ray's first segment (no previous sample) is constant: f_b = f_m = f_e.
+            // split-box: the first sample's segment is half 2 alone, from the box entry (its
+            // midpoint x_0 - Delta / 2 = the entry), and the last sample's takes on the tail to
+            // the box exit (below).
+            const bool entry = splitBox && k == 0;
             const glm::dvec3 pm = p - 0.5 * delta * ray.direction;
-            const double fm = previous ? detail::sampleScalar(scene.volume, scene.data, pm) : f;
-            const double fb = previous.value_or(f);
+            const double fm =
+                previous || entry ? detail::sampleScalar(scene.volume, scene.data, pm) : f;
+            const double fb = previous.value_or(fm);
             const double half = 0.5 * delta / referenceStep;
-            const Segment h1 = integrateSegment(scene.table, fb, fm, half);
+            const Segment h1 = entry ? Segment{0.0, glm::dvec3(0.0), 0.5}
+                                     : integrateSegment(scene.table, fb, fm, half);
             const Segment h2 = integrateSegment(scene.table, fm, f, half);
             alpha = 1.0 - (1.0 - h1.alpha) * (1.0 - h2.alpha);
-            const double w1 = h1.alpha, w2 = (1.0 - h1.alpha) * h2.alpha;
-            if (!(alpha > 0.0)) {
-                previous = f;
-                if (scene.cues.object)
-                    previousShape = shapeAt(p);
-                continue;
-            }
+            double w1 = h1.alpha, w2 = (1.0 - h1.alpha) * h2.alpha;
             double s1 = 1.0, s2 = 1.0;
             if (scene.cues.object) {
-                const double ge = shapeAt(p), gm = previous ? shapeAt(pm) : ge;
-                const double gb = previous ? previousShape.value() : ge;
+                const double ge = shapeAt(p), gm = previous || entry ? shapeAt(pm) : ge;
+                const double gb = previous ? previousShape.value() : gm;
                 previousShape = ge;
                 s1 = std::clamp(gb + (gm - gb) * h1.centroid + params.c, 0.0, 1.0);
                 s2 = std::clamp(gm + (ge - gm) * h2.centroid + params.c, 0.0, 1.0);
                 shadeDone = true;
             }
-            c = (w1 * s1 * h1.color + w2 * s2 * h2.color) / alpha;
-            const double centroid =
-                (w1 * 0.5 * h1.centroid + w2 * (0.5 + 0.5 * h2.centroid)) / alpha;
-            q = p - (1.0 - centroid) * delta * ray.direction;
+            glm::dvec3 weighted = w1 * s1 * h1.color + w2 * s2 * h2.color;
+            double centroid = w1 * 0.5 * h1.centroid + w2 * (0.5 + 0.5 * h2.centroid);
+            const double tail = t1 - t; // to the box exit
+            if (splitBox && tail <= delta) {
+                // The last sample: the tail from x_K to the box exit, constant at f and g at its
+                // middle (the plain sample's alpha over its length, centroid at the middle),
+                // seen through the segment.
+                const glm::dvec3 pt = p + 0.5 * tail * ray.direction;
+                const detail::Classification m = detail::classify(
+                    scene.table, detail::sampleScalar(scene.volume, scene.data, pt));
+                const double at = detail::correctedOpacity(m.alpha, tail / referenceStep);
+                const double wt = (1.0 - alpha) * at;
+                const double st =
+                    scene.cues.object ? std::clamp(shapeAt(pt) + params.c, 0.0, 1.0) : 1.0;
+                weighted += wt * st * m.color;
+                centroid += wt * (1.0 + 0.5 * tail / delta);
+                alpha = 1.0 - (1.0 - alpha) * (1.0 - at);
+            }
+            if (!(alpha > 0.0)) {
+                previous = f;
+                continue;
+            }
+            c = weighted / alpha;
+            q = p - (1.0 - centroid / alpha) * delta * ray.direction;
         } else {
             const detail::Classification m = detail::classify(scene.table, f);
             alpha = detail::correctedOpacity(m.alpha, delta / referenceStep);
