@@ -48,6 +48,7 @@ add_executable(kernel_tests
   light_blur_test.cpp
   raycast_test.cpp
   preintegration_test.cpp
+  split_box_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp
@@ -62,7 +63,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast preintegration recompute skip storage storage-half-g memory data)
+  foreach(group build shape light raycast preintegration split-box recompute skip storage storage-half-g memory data)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}")
   endforeach()
