@@ -879,10 +879,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     cb *= s;
                 }
 #endif
+                // A lane that does not shade adds nothing, even where its colour is not finite
+                // (a lane whose ray misses the box samples at t = inf: 0 * NaN).
                 const lanef weight = select((lanef)(0.0f), trans * alpha, shade);
-                accR += weight * cr;
-                accG += weight * cg;
-                accB += weight * cb;
+                accR += select((lanef)(0.0f), weight * cr, shade);
+                accG += select((lanef)(0.0f), weight * cg, shade);
+                accB += select((lanef)(0.0f), weight * cb, shade);
                 trans = select(trans, trans * (1.0f - alpha), shade);
                 active = active & !(shade & (trans < p.march.z)); // early termination
             }

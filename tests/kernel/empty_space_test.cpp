@@ -155,6 +155,53 @@ TEST_CASE("the leap over empty bricks lands on the first sample past them", "[sk
     CHECK(compared == 24);
 }
 
+TEST_CASE("a lane whose ray misses the volume adds nothing beside one that hits", "[skip]") {
+    // An orthographic 3 x 3 view along x of a 8e x 4e x 4e box: the middle row's side rays
+    // leave the lanes of a row half hit, half missed (t0 = inf; the padding lanes past the
+    // image's edge miss too). A missed lane's sample point is not finite, so its colour is
+    // not either; it must not reach the pixel (0 * NaN once made the third pixel NaN with
+    // pre-integration and lanes).
+    auto ctx = test::testContext();
+    const int e = kBrickEdge;
+    const Volume v = test::volumeFrom({8 * e, 4 * e, 4 * e}, {1, 1, 1}, [&](int x, int, int) {
+        return x <= 1 || x >= 7 * e + 2 ? 0.6f : 0.0f;
+    });
+    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
+    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    Renderer renderer(ctx, v, tf);
+    int missed = 0;
+    for (Integration integration : allIntegrations())
+        for (bool lanes : {true, false})
+            for (bool skip : {true, false}) {
+                renderer.setLaneRaycast(lanes);
+                renderer.setEmptySpaceSkipping(skip);
+                RenderParams p;
+                p.mode = Mode::Local;
+                p.width = p.height = 3;
+                p.camera.orthographic = true;
+                p.camera.azimuthDeg = 0;
+                p.camera.elevationDeg = 0;
+                p.earlyTermination = 0.0;
+                p.integration = integration;
+                const Image a = renderer.render(p);
+                const Image ref = reference::render(v, renderer.transferTable(), p);
+                INFO(integrationName(integration)
+                     << (lanes ? " lanes" : " one ray per work-item") << (skip ? " skipping" : ""));
+                for (int y = 0; y < 3; ++y)
+                    for (int x = 0; x < 3; ++x)
+                        for (int c = 0; c < 3; ++c) {
+                            INFO("pixel " << x << ", " << y << " channel " << c);
+                            const float got = a.pixel(x, y)[c];
+                            REQUIRE(std::isfinite(got));
+                            if (ref.pixel(x, y)[c] == float(p.background[c])) {
+                                CHECK(got == ref.pixel(x, y)[c]);
+                                ++missed;
+                            }
+                        }
+            }
+    CHECK(missed > 0); // some pixels are background (their rays miss)
+}
+
 TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
     // With e = kBrickEdge: voxels x <= 1 and x >= 7e + 2 are semi-opaque, bricks 1 .. 6 between
     // them empty (leaps 1, 2, 3, 3, 2, 1). The centre ray of an odd image along +-x runs on the
@@ -175,8 +222,7 @@ TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
     REQUIRE(occ.dims == glm::ivec3(8, 4, 4));
     REQUIRE(int(occ.leap[(2 * 4 + 2) * 8 + 6]) == 1); // the brick next to the near plane
     int compared = 0;
-    for (Integration integration :
-         {Integration::Riemann, Integration::Preintegrated, Integration::Split})
+    for (Integration integration : allIntegrations())
         for (bool lanes : {true, false})
             for (double azimuth : {0.0, 180.0})
                 for (bool ortho : {true, false}) {
@@ -205,7 +251,7 @@ TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
                     CHECK(m <= 5e-4); // the image agreement bound (tests/image)
                     ++compared;
                 }
-    CHECK(compared == 24);
+    CHECK(compared == 32);
 }
 
 TEST_CASE("a segment that cuts a visible brick's corner is not leapt over", "[skip]") {
