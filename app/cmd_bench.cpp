@@ -48,8 +48,7 @@ void runBench(const BenchFlags& f) {
     if (auto integration = parseIntegration(f.integration))
         o.integration = *integration;
     else
-        throw InputError("--integration '" + f.integration +
-                         "': expected riemann, preintegrated or split");
+        throw InputError("--integration '" + f.integration + "': expected " + integrationChoices());
     bench::run(o);
 }
 
@@ -75,8 +74,8 @@ void addBenchCommand(CLI::App& app) {
         "(default all)");
     cmd->add_option(
            "--integration", f->integration,
-           "Ray integration of Table 1's frames: riemann, preintegrated or split (the error "
-           "part measures all three)")
+           "Ray integration of Table 1's frames: riemann, preintegrated, split or split-box (the "
+           "error part measures the first three)")
         ->capture_default_str();
     f->deviceFlags.add(*cmd);
     cmd->callback([f] { runBench(*f); });

@@ -81,8 +81,8 @@ RenderParams makeParams(const ParamFlags& o, RenderParams p,
     if (given("--integration")) {
         auto integration = parseIntegration(o.integration);
         if (!integration)
-            throw InputError("--integration '" + o.integration +
-                             "': expected riemann, preintegrated or split");
+            throw InputError("--integration '" + o.integration + "': expected " +
+                             integrationChoices());
         p.integration = *integration;
     }
     const glm::dvec3& intensity = p.keyLight.intensity;

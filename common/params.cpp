@@ -88,12 +88,21 @@ const char* integrationName(Integration integration) {
     }
 }
 
+const std::vector<Integration>& allIntegrations() {
+    static const std::vector<Integration> all = {Integration::Riemann, Integration::Preintegrated,
+                                                 Integration::Split, Integration::SplitBox};
+    return all;
+}
+
+const char* integrationChoices() {
+    return "riemann, preintegrated, split or split-box";
+}
+
 std::optional<Integration> parseIntegration(const std::string& name) {
     std::string key = name;
     std::transform(key.begin(), key.end(), key.begin(),
                    [](unsigned char ch) { return std::tolower(ch); });
-    for (Integration i : {Integration::Riemann, Integration::Preintegrated, Integration::Split,
-                          Integration::SplitBox})
+    for (Integration i : allIntegrations())
         if (key == integrationName(i))
             return i;
     return std::nullopt;

@@ -51,6 +51,8 @@ enum class Integration {
 /// "riemann", "preintegrated", "split", "split-box"
 const char* integrationName(Integration integration);
 std::optional<Integration> parseIntegration(const std::string& name); ///< any case
+const std::vector<Integration>& allIntegrations();                    ///< in the order of the enum
+const char* integrationChoices(); ///< "riemann, preintegrated, split or split-box" (messages)
 
 /// World axis used as "up" by the orbit camera.
 enum class UpAxis { PosX, NegX, PosY, NegY, PosZ, NegZ };

@@ -937,15 +937,15 @@ private:
         }
         sliderD("step", p.stepScale, 0.125, 4.0, "%.3f", true);
         ImGui::Text("integration");
-        for (Integration i :
-             {Integration::Riemann, Integration::Preintegrated, Integration::Split}) {
+        for (Integration i : allIntegrations()) {
             ImGui::SameLine();
             if (ImGui::RadioButton(integrationName(i), p.integration == i))
                 p.integration = i;
         }
         if (ImGui::IsItemHovered())
             ImGui::SetTooltip("preintegrated: the transfer function between samples (METHOD M24); "
-                              "split: through the data at the segment's midpoint");
+                              "split: through the data at the segment's midpoint; split-box: split "
+                              "with the box entry and exit segments");
         double bg[3] = {p.background.x, p.background.y, p.background.z};
         float bgf[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
         if (ImGui::ColorEdit3("background", bgf))
