@@ -27,5 +27,7 @@ if(KEYLIGHT_BUILD_TESTS)
   enable_testing()
   add_test(NAME bench_smoke
     COMMAND keylight bench --smoke --out ${PROJECT_BINARY_DIR}/bench_smoke)
-  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300)
+  # RESOURCE_LOCK: the peers part runs VTK under xvfb-run -a, as the viewer's scripted tests do
+  # (tests/viewer/CMakeLists.txt).
+  set_tests_properties(bench_smoke PROPERTIES LABELS bench TIMEOUT 300 RESOURCE_LOCK xvfb_display)
 endif()

@@ -13,6 +13,7 @@
 #include <fstream>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #ifndef KEYLIGHT_PEERS_SCRIPT
 #define KEYLIGHT_PEERS_SCRIPT "scripts/bench_peers.py"
@@ -173,7 +174,9 @@ Runners findRunners() {
         return r;
     }
     if (!capture("command -v xvfb-run 2>/dev/null").empty())
-        r.display = "xvfb-run -a ";
+        // -a searches up from -n; starting at a number of this process's own makes a clash with
+        // another xvfb-run at the same moment (which can take our X server away) unlikely.
+        r.display = format("xvfb-run -a -n %d ", 100 + int(getpid() % 800));
     else if (!std::getenv("DISPLAY"))
         r.skipped = "no X display for VTK's render window: xvfb-run not found and DISPLAY unset";
     return r;

@@ -24,6 +24,9 @@ add_dependencies(viewer_script_tests keylight)
 foreach(group camera light tf-editor no-display)
   keylight_add_test(NAME viewer_script_${group} TARGET viewer_script_tests LABELS viewer
     ARGS "[${group}]")
+  # xvfb-run -a picks the first free display number; two at once can pick the same one and the
+  # first to finish takes the other's X server with it (bench_smoke's peers failed so).
+  set_tests_properties(viewer_script_${group} PROPERTIES RESOURCE_LOCK xvfb_display)
 endforeach()
 
 # The preview level of detail against the full frame (PSNR/SSIM printed; a loose floor checked).
