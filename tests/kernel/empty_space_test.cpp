@@ -155,6 +155,25 @@ TEST_CASE("the leap over empty bricks lands on the first sample past them", "[sk
     CHECK(compared == 24);
 }
 
+namespace {
+
+// A 8e x 4e x 4e box (e = kBrickEdge) whose voxels x <= 1 and x >= 7e + 2 are semi-opaque under
+// twoSlabTf, the bricks between them empty.
+Volume twoSlabBox() {
+    const int e = kBrickEdge;
+    return test::volumeFrom({8 * e, 4 * e, 4 * e}, {1, 1, 1}, [&](int x, int, int) {
+        return x <= 1 || x >= 7 * e + 2 ? 0.6f : 0.0f;
+    });
+}
+
+TransferFunction twoSlabTf() {
+    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
+    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    return tf;
+}
+
+} // namespace
+
 TEST_CASE("a lane whose ray misses the volume adds nothing beside one that hits", "[skip]") {
     // An orthographic 3 x 3 view along x of a 8e x 4e x 4e box: the middle row's side rays
     // leave the lanes of a row half hit, half missed (t0 = inf; the padding lanes past the
@@ -162,12 +181,8 @@ TEST_CASE("a lane whose ray misses the volume adds nothing beside one that hits"
     // not either; it must not reach the pixel (0 * NaN once made the third pixel NaN with
     // pre-integration and lanes).
     auto ctx = test::testContext();
-    const int e = kBrickEdge;
-    const Volume v = test::volumeFrom({8 * e, 4 * e, 4 * e}, {1, 1, 1}, [&](int x, int, int) {
-        return x <= 1 || x >= 7 * e + 2 ? 0.6f : 0.0f;
-    });
-    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
-    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    const Volume v = twoSlabBox();
+    const TransferFunction tf = twoSlabTf();
     Renderer renderer(ctx, v, tf);
     int missed = 0;
     for (Integration integration : allIntegrations())
@@ -211,12 +226,8 @@ TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
     // one ray per work-item: the same image as without skipping, and the reference's. (One
     // pixel: the 3 x 3 image's side rays graze the volume's own faces, a case of its own.)
     auto ctx = test::testContext();
-    const int e = kBrickEdge;
-    const Volume v = test::volumeFrom({8 * e, 4 * e, 4 * e}, {1, 1, 1}, [&](int x, int, int) {
-        return x <= 1 || x >= 7 * e + 2 ? 0.6f : 0.0f;
-    });
-    TransferFunction tf = test::rampTf({1, 0.8, 0.6}, {0.4, 0.8, 1}, 0.0, 1.0);
-    tf.opacity = {{0.0, 0.0}, {0.2, 0.0}, {1.0, 0.6}};
+    const Volume v = twoSlabBox();
+    const TransferFunction tf = twoSlabTf();
     Renderer renderer(ctx, v, tf);
     const Occupancy& occ = renderer.occupancy();
     REQUIRE(occ.dims == glm::ivec3(8, 4, 4));
