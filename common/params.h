@@ -53,6 +53,10 @@ const char* integrationName(Integration integration);
 std::optional<Integration> parseIntegration(const std::string& name); ///< any case
 const std::vector<Integration>& allIntegrations();                    ///< in the order of the enum
 const char* integrationChoices(); ///< "riemann, preintegrated, split or split-box" (messages)
+/// Split or split-box: segments through the data at their midpoints (two half-step tables).
+inline bool isSplit(Integration i) {
+    return i == Integration::Split || i == Integration::SplitBox;
+}
 
 /// World axis used as "up" by the orbit camera.
 enum class UpAxis { PosX, NegX, PosY, NegY, PosZ, NegZ };

@@ -887,20 +887,15 @@ void renderDistributed(const DistributedJob& job) {
                          "grid, split with it)");
     if (rp.lightStorage != Storage::Float || rp.shapeStorage != Storage::Float)
         throw InputError("--distributed: --light-storage and --shape-storage must be float");
-    const double maxStep =
-        rp.integration == Integration::Split || rp.integration == Integration::SplitBox
-            ? kMaxSplitStep
-            : kMaxPreintegratedStep;
+    const double maxStep = isSplit(rp.integration) ? kMaxSplitStep : kMaxPreintegratedStep;
     if (rp.integration != Integration::Riemann && rp.stepScale > maxStep) {
         char text[256];
         std::snprintf(text, sizeof text,
                       "--distributed --integration %s: --step %g is over %g (a segment across a "
                       "slab boundary reads voxels up to step + 1 slices away%s)",
                       integrationName(rp.integration), rp.stepScale, maxStep,
-                      rp.integration == Integration::Split ||
-                              rp.integration == Integration::SplitBox
-                          ? ", g exact on 3 ghost layers"
-                          : ", within the 4 ghost layers");
+                      isSplit(rp.integration) ? ", g exact on 3 ghost layers"
+                                              : ", within the 4 ghost layers");
         throw InputError(text);
     }
     int provided = 0;

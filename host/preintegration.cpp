@@ -202,9 +202,7 @@ std::vector<float> segmentTable(const std::vector<glm::vec4>& table, int n, doub
 }
 
 double segmentLengthRatio(Integration integration, double stepScale) {
-    return integration == Integration::Split || integration == Integration::SplitBox
-               ? 0.5 * stepScale
-               : stepScale;
+    return isSplit(integration) ? 0.5 * stepScale : stepScale;
 }
 
 } // namespace keylight

@@ -140,7 +140,7 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_SKIP_EMPTY";
     if (integration != Integration::Riemann)
         options += " -DKL_PREINTEGRATED";
-    if (integration == Integration::Split || integration == Integration::SplitBox)
+    if (isSplit(integration))
         options += " -DKL_SPLIT";
     if (integration == Integration::SplitBox)
         options += " -DKL_SPLIT_BOX";
