@@ -33,7 +33,8 @@ __kernel void shape_filter(KL_DATA_BUFFER f, __global float* g, int4 n) {
 // scalar and the lanes are the vectorization): a work-item takes a block of KL_SHAPE_ROWS rows
 // by KL_SHAPE_PLANES planes and, KL_LANES consecutive voxels of its rows at a time, marches along
 // z, carrying the row sums B of planes z - 1 and z, so that each step computes B once per row of
-// plane z + 1 only (KL_SHAPE_ROWS + 2 rows per KL_SHAPE_ROWS values; issue 13 item 4). Plane bases
+// plane z + 1 only (KL_SHAPE_ROWS + 2 rows per KL_SHAPE_ROWS values; issue 13 item 4), and the
+// centre values f those row sums read (the centre term is not read a second time). Plane bases
 // are 64-bit, offsets within a plane too. At the x borders the clamped neighbours are the centre
 // vector shifted (a full chunk) or gathered lane by lane (a partial one).
 #include "lanes.clh"
@@ -62,6 +63,18 @@ typedef lanef __attribute__((aligned(4))) kl_unaligned_lanef;
 #define kl_shape_load(p) (*(p))
 #define kl_shape_store(v, p) (*(p) = (v))
 #endif
+#if KL_LANES > 1
+// convert_uchar_sat_rte(code) at every lane, stored as one vector: the codes clamped to
+// [0, 255], rounded to the nearest integer, ties to even, by adding and subtracting 1.5 * 2^23
+// (exact: the sum's unit is 1), then truncated to uchar (already whole). The same bytes as
+// vstore(convert_ucharN_sat_rte(code)) for every number (g's window is finite), which PoCL
+// compiles to a blend sequence and KL_LANES one-byte stores.
+typedef KL_CAT(uchar, KL_LANES) __attribute__((aligned(1))) kl_unaligned_codes;
+KL_INLINE void kl_shape_store_codes(lanef code, __global uchar* o) {
+    const lanef whole = (clamp(code, 0.0f, 255.0f) + 0x1.8p23f) - 0x1.8p23f;
+    *(__global kl_unaligned_codes*)o = KL_CAT(convert_uchar, KL_LANES)(whole);
+}
+#endif
 #ifdef KL_DATA_TYPED
 #define kl_shape_load_data(p) kl_vload_data(p)
 #else
@@ -85,13 +98,15 @@ typedef lanef __attribute__((aligned(4))) kl_unaligned_lanef;
 #endif
 
 // B = (f[x-1] + f[x]) + f[x+1] at the chunk's lanes, x clamped to the row; row points at the
-// row's first voxel. full: the chunk lies inside the row (one vector load and two scalars, the
-// clamped neighbours at the row's ends being its own end lanes); else lane by lane.
-KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
+// row's first voxel; *centre gets f[x] itself (the filter's centre term, read once). full: the
+// chunk lies inside the row (one vector load and two scalars, the clamped neighbours at the row's
+// ends being its own end lanes); else lane by lane.
+KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full, lanef* centre) {
     if (full) {
         const lanef c = kl_shape_load_data(row + x0);
         const float before = kl_data(row, max(x0 - 1, 0)),
                     after = kl_data(row, min(x0 + KL_LANES, nx - 1));
+        *centre = c;
 #if KL_LANES > 1
         return (shuffle2(c, (lanef)(before), KL_SHIFT_LEFT) + c) +
                shuffle2(c, (lanef)(after), KL_SHIFT_RIGHT);
@@ -99,8 +114,9 @@ KL_INLINE lanef kl_shape_row(KL_DATA_BUFFER row, int x0, int nx, bool full) {
         return (before + c) + after;
 #endif
     }
-    return (kl_shape_gather(row, x0, -1, nx) + kl_shape_gather(row, x0, 0, nx)) +
-           kl_shape_gather(row, x0, 1, nx);
+    const lanef c = kl_shape_gather(row, x0, 0, nx);
+    *centre = c;
+    return (kl_shape_gather(row, x0, -1, nx) + c) + kl_shape_gather(row, x0, 1, nx);
 }
 
 #ifndef KL_SHAPE_ROWS
@@ -141,23 +157,26 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, i
     for (int x0 = 0; x0 < n.x; x0 += KL_LANES) {
         const bool full = x0 + KL_LANES <= n.x;
         const int count = min(KL_LANES, n.x - x0);
-        // B of the rows in the planes z - 1 (below) and z (here), carried along z.
-        lanef below[KL_SHAPE_ROWS + 2], here[KL_SHAPE_ROWS + 2];
+        // B of the rows in the planes z - 1 (below) and z (here), carried along z, and f itself
+        // at the rows of plane z (centre[k], row k's; rows 1 .. KL_SHAPE_ROWS are the outputs').
+        lanef below[KL_SHAPE_ROWS + 2], here[KL_SHAPE_ROWS + 2], centre[KL_SHAPE_ROWS + 2];
         {
             KL_DATA_BUFFER planeM = f + (size_t)max(z0 - 1, 0) * sz;
             KL_DATA_BUFFER plane0 = f + (size_t)z0 * sz;
             for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k) {
-                below[k] = kl_shape_row(planeM + row[k], x0, n.x, full);
-                here[k] = kl_shape_row(plane0 + row[k], x0, n.x, full);
+                lanef unused;
+                below[k] = kl_shape_row(planeM + row[k], x0, n.x, full, &unused);
+                here[k] = kl_shape_row(plane0 + row[k], x0, n.x, full, &centre[k]);
             }
         }
         for (int dz = 0; dz < planes; ++dz) {
             const int z = z0 + dz;
-            KL_DATA_BUFFER plane0 = f + (size_t)z * sz;
             KL_DATA_BUFFER planeP = f + (size_t)min(z + 1, n.z - 1) * sz;
             lanef across[KL_SHAPE_ROWS + 2]; // R = (B[z-1] + B[z]) + B[z+1] per row
+            lanef mid[KL_SHAPE_ROWS + 2];    // f at plane z; centre moves on to plane z + 1
             for (int k = 0; k < KL_SHAPE_ROWS + 2; ++k) {
-                const lanef above = kl_shape_row(planeP + row[k], x0, n.x, full);
+                mid[k] = centre[k];
+                const lanef above = kl_shape_row(planeP + row[k], x0, n.x, full, &centre[k]);
                 across[k] = (below[k] + here[k]) + above;
                 below[k] = here[k];
                 here[k] = above;
@@ -168,10 +187,8 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, i
             for (int j = 0; j < KL_SHAPE_ROWS; ++j) {
                 if (j >= rows)
                     break;
-                KL_DATA_BUFFER p = plane0 + row[j + 1];
-                const lanef mid =
-                    full ? kl_shape_load_data(p + x0) : kl_shape_gather(p, x0, 0, n.x);
-                const lanef value = 28.0f * mid - ((across[j] + across[j + 1]) + across[j + 2]);
+                const lanef value =
+                    28.0f * mid[j + 1] - ((across[j] + across[j + 1]) + across[j + 2]);
 #if defined(KL_SHAPE_RANGE)
                 if (count == KL_LANES) {
                     lo = fmin(lo, value);
@@ -188,8 +205,7 @@ __kernel void shape_filter_lanes(KL_DATA_BUFFER f, __global KL_SHAPE_OUT_T* g, i
                 const lanef code = (value - window.x) * window.y;
 #if KL_LANES > 1
                 if (count == KL_LANES)
-                    KL_CAT(vstore, KL_LANES)(
-                        KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(code), 0, o);
+                    kl_shape_store_codes(code, o);
                 else
 #endif
                     for (int i = 0; i < count; ++i)
