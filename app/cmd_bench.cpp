@@ -74,8 +74,8 @@ void addBenchCommand(CLI::App& app) {
         "(default all)");
     cmd->add_option(
            "--integration", f->integration,
-           "Ray integration of Table 1's frames: riemann, preintegrated, split or split-box (the "
-           "error part measures the first three)")
+           "Ray integration of Table 1's frames: riemann, preintegrated or split (the error "
+           "part measures all three). split-box: the same as split (its former name)")
         ->capture_default_str();
     f->deviceFlags.add(*cmd);
     cmd->callback([f] { runBench(*f); });

@@ -468,9 +468,10 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--integration", o->integration,
                     "Ray integration: riemann (one classified sample per step), preintegrated "
                     "(the segment between samples with self-attenuation, cues at its opacity "
-                    "centroid: METHOD M24 extended, docs/model.md), split (the same through "
-                    "the data at each segment's midpoint, S per half) or split-box (split with "
-                    "the ray's first segment from the box entry and its last to the box exit)")
+                    "centroid: METHOD M24 extended, docs/model.md) or split (the same through "
+                    "the data at each segment's midpoint, S per half, the ray's first segment "
+                    "from the box entry and its last to the box exit). split-box: the same as "
+                    "split (its former name)")
         ->capture_default_str();
     cmd->add_option("--window", o->window,
                     "Data window LO,HI mapped to [0, 1] (default: uint8 0,255 unless it "

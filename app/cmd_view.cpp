@@ -164,8 +164,8 @@ void addViewCommand(CLI::App& app) {
     cmd->add_option("--up", o->up, "World axis that points up: +x, -x, +y, -y, +z, -z");
     cmd->add_option("--window", o->window, "Data window LO,HI mapped to [0, 1]");
     cmd->add_option("--integration", o->integration,
-                    "Ray integration: riemann, preintegrated, split or split-box (METHOD M24, "
-                    "docs/model.md)");
+                    "Ray integration: riemann, preintegrated or split (METHOD M24, "
+                    "docs/model.md). split-box: the same as split (its former name)");
     cmd->add_option("--scene-size", o->sceneSize, "Built-in scene resolution per axis")
         ->capture_default_str();
     cmd->add_option(

@@ -81,8 +81,6 @@ const char* integrationName(Integration integration) {
         return "preintegrated";
     case Integration::Split:
         return "split";
-    case Integration::SplitBox:
-        return "split-box";
     default:
         return "riemann";
     }
@@ -90,12 +88,12 @@ const char* integrationName(Integration integration) {
 
 const std::vector<Integration>& allIntegrations() {
     static const std::vector<Integration> all = {Integration::Riemann, Integration::Preintegrated,
-                                                 Integration::Split, Integration::SplitBox};
+                                                 Integration::Split};
     return all;
 }
 
 const char* integrationChoices() {
-    return "riemann, preintegrated, split or split-box";
+    return "riemann, preintegrated or split";
 }
 
 std::optional<Integration> parseIntegration(const std::string& name) {
@@ -105,6 +103,8 @@ std::optional<Integration> parseIntegration(const std::string& name) {
     for (Integration i : allIntegrations())
         if (key == integrationName(i))
             return i;
+    if (key == "split-box") // saved views and scripts from before split took the box's ends
+        return Integration::Split;
     return std::nullopt;
 }
 

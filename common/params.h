@@ -45,17 +45,20 @@ const std::vector<Storage>& allStorages();
 enum class Integration {
     Riemann,       ///< one classified sample per step (M21)
     Preintegrated, ///< the segment between two samples, f linear in between (M24)
-    Split, ///< the segment through the data at its midpoint: two pre-integrated halves, S per half
-    SplitBox ///< split, the first segment from the box entry and the last to the box exit
+    /// the segment through the data at its midpoint: two pre-integrated halves, S per half; the
+    /// ray's first segment from the box entry, its last to the box exit
+    Split
 };
-/// "riemann", "preintegrated", "split", "split-box"
+/// "riemann", "preintegrated", "split"
 const char* integrationName(Integration integration);
-std::optional<Integration> parseIntegration(const std::string& name); ///< any case
-const std::vector<Integration>& allIntegrations();                    ///< in the order of the enum
-const char* integrationChoices(); ///< "riemann, preintegrated, split or split-box" (messages)
-/// Split or split-box: segments through the data at their midpoints (two half-step tables).
+/// The names above in any case, and "split-box" (the name split had before it took the box's
+/// ends, issue 12) for split.
+std::optional<Integration> parseIntegration(const std::string& name);
+const std::vector<Integration>& allIntegrations(); ///< in the order of the enum
+const char* integrationChoices();                  ///< "riemann, preintegrated or split" (messages)
+/// Segments through the data at their midpoints (two half-step tables).
 inline bool isSplit(Integration i) {
-    return i == Integration::Split || i == Integration::SplitBox;
+    return i == Integration::Split;
 }
 
 /// World axis used as "up" by the orbit camera.

@@ -208,8 +208,7 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
     const double delta = params.stepScale * referenceStep;
     const double phaseFactor = phase(params.phaseG, glm::dot(scene.omega, -ray.direction));
     const bool preintegrated = params.integration == Integration::Preintegrated;
-    const bool splitBox = params.integration == Integration::SplitBox;
-    const bool split = params.integration == Integration::Split || splitBox;
+    const bool split = params.integration == Integration::Split;
     glm::dvec3 colour(0.0);
     double transmittance = 1.0;
     auto shapeAt = [&](const glm::dvec3& x) {
@@ -245,11 +244,11 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
             // halves through the data at its midpoint x_m, each pre-integrated over Delta / 2;
             // S per half at the half's centroid, from g linear between the three points; the
             // light and the fill light once, at the segment's opacity centroid.
-            // A ray's first segment (no previous sample) is constant: f_b = f_m = f_e.
-            // split-box: the first sample's segment is half 2 alone, from the box entry (its
-            // midpoint x_0 - Delta / 2 = the entry), and the last sample's takes on the tail to
-            // the box exit (below).
-            const bool entry = splitBox && k == 0;
+            // The ray's first segment is half 2 alone, from the box entry (its midpoint x_0 -
+            // Delta / 2 = the entry), and the last sample's takes on the tail to the box exit
+            // (below). A segment with no previous sample elsewhere (after a point outside the
+            // box) is constant: f_b = f_m = f_e.
+            const bool entry = k == 0;
             const glm::dvec3 pm = p - 0.5 * delta * ray.direction;
             const double fm =
                 previous || entry ? detail::sampleScalar(scene.volume, scene.data, pm) : f;
@@ -272,7 +271,7 @@ glm::dvec3 march(const Scene& scene, const detail::Ray& ray, const glm::dvec3& f
             glm::dvec3 weighted = w1 * s1 * h1.color + w2 * s2 * h2.color;
             double centroid = w1 * 0.5 * h1.centroid + w2 * (0.5 + 0.5 * h2.centroid);
             const double tail = t1 - t; // to the box exit
-            if (splitBox && tail <= delta) {
+            if (tail <= delta) {
                 // The last sample: the tail from x_K to the box exit, constant at f and g at its
                 // middle (the plain sample's alpha over its length, centroid at the middle),
                 // seen through the segment.

@@ -944,8 +944,8 @@ private:
         }
         if (ImGui::IsItemHovered())
             ImGui::SetTooltip("preintegrated: the transfer function between samples (METHOD M24); "
-                              "split: through the data at the segment's midpoint; split-box: split "
-                              "with the box entry and exit segments");
+                              "split: through the data at the segment's midpoint, with the box "
+                              "entry and exit segments");
         double bg[3] = {p.background.x, p.background.y, p.background.z};
         float bgf[3] = {float(bg[0]), float(bg[1]), float(bg[2])};
         if (ImGui::ColorEdit3("background", bgf))

@@ -20,3 +20,10 @@ add_dependencies(cli_progress keylight)
 keylight_add_test(NAME cli_memory_plan LABELS cli SOURCES memory_plan_test.cpp LIBS keylight_common)
 target_compile_definitions(cli_memory_plan PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
 add_dependencies(cli_memory_plan keylight)
+
+# The integration names (issue 12): split-box accepted as split in the parser, saved views and
+# `keylight render`.
+keylight_add_test(NAME cli_integration_names LABELS cli SOURCES integration_names_test.cpp
+  LIBS keylight_common nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_integration_names PRIVATE KEYLIGHT_BINARY="$<TARGET_FILE:keylight>")
+add_dependencies(cli_integration_names keylight)

@@ -584,7 +584,7 @@ TEST_CASE("every render flag with a malformed value", "[cli]") {
                     flag("--light-storage", "", {"float, half or 8bit"}),
                     flag("--shape-storage", "16bit", {"16bit", "float, half or 8bit"}),
                     flag("--integration", "simpson",
-                         {"simpson", "riemann, preintegrated, split or split-box"}),
+                         {"simpson", "riemann, preintegrated or split"}),
                     {"--light-storage half beyond the half range",
                      withGood({"--light-storage", "half", "--light-intensity", "1e5,1,1"}),
                      {"half light storage", "65504", "float or 8bit"}},

@@ -19,7 +19,8 @@ set(variants
   "-DKL_LANES=1 -DKL_DATA_UINT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=(-0.5f) -DKL_CUE_L -DKL_SKIP_EMPTY"
   "-DKL_LANES=16 -DKL_DATA_INT16 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=0.5f -DKL_RDRS10"
   "-DKL_LANES=16 -DKL_INDEX64 -DKL_DATA_UINT8 -DKL_DATA_SCALE=1.0f -DKL_DATA_OFFSET=0.0f -DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_LIGHT_HALF -DKL_SHAPE_BYTE"
-  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PART") # the last: a distributed rank's part
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PART" # a distributed rank's part
+  "-DKL_CUE_GI -DKL_CUE_L -DKL_CUE_O -DKL_PREINTEGRATED -DKL_SPLIT -DKL_SPLIT_BOX -DKL_SKIP_EMPTY") # split
 foreach(file IN LISTS KEYLIGHT_KERNEL_FILES)
   get_filename_component(name ${file} NAME)
   if(NOT name MATCHES "\\.cl$")
@@ -48,7 +49,7 @@ add_executable(kernel_tests
   light_blur_test.cpp
   raycast_test.cpp
   preintegration_test.cpp
-  split_box_test.cpp
+  split_test.cpp
   recompute_test.cpp
   empty_space_test.cpp
   storage_test.cpp
@@ -72,7 +73,7 @@ foreach(sampling buffer image)
   if(sampling STREQUAL "image")
     set(spec "~[lanes]")
   endif()
-  foreach(group build shape light raycast preintegration split-box recompute skip storage storage-half-g memory data volume)
+  foreach(group build shape light raycast preintegration split recompute skip storage storage-half-g memory data volume)
     keylight_add_test(NAME kernel_${group}_${sampling} TARGET kernel_tests LABELS kernel
       ARGS "[${group}]${spec}" ENV "KEYLIGHT_SAMPLING=${sampling}" TIMEOUT ${kernel_timeout})
   endforeach()

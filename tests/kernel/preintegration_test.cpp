@@ -1,11 +1,13 @@
-// Pre-integrated segments (METHOD.md M24 as extended in docs/model.md: self-attenuated colour,
-// cues at the opacity centroid) in both renderers: the segment table against the reference's
-// direct integral, equality with the plain sample where the data and the shading are constant,
-// a segment of constant kappa against the closed form, the cues at the centroid against a
-// closed form, and a thin sphere shell that a step-1 Riemann march misses and pre-integration
-// does not.
+// Pre-integrated and split segments (METHOD.md M24 as extended in docs/model.md: self-attenuated
+// colour, cues at the opacity centroid; split through the data at each segment's midpoint, with
+// the box's ends) in both renderers: the segment table against the reference's direct integral,
+// equality with the plain sample where the data and the shading are constant (split: the box's
+// length exactly), a segment of constant kappa against the closed form, the cues at the centroid
+// against a closed form, and a thin sphere shell that a step-1 Riemann march misses and
+// pre-integration does not.
 #include "host/preintegration.h"
 #include "host/renderer.h"
+#include "reference/detail.h"
 #include "reference/reference_renderer.h"
 #include "tests/support/cl_fixture.h"
 #include "tests/support/volumes.h"
@@ -175,56 +177,85 @@ TEST_CASE("where the data is constant the pre-integrated image is the plain one"
     // sample's alpha and colour of M21, so where the shading is constant too (LOCAL: an
     // undefined normal gives k_a + k_d everywhere) both integrations give the same image,
     // skipping on and off. (Elsewhere the cues are sampled at the segment's centroid, not at
-    // the sample.)
+    // the sample.) Split's middle segments are the plain sample's too, but its ends are not: the
+    // ray's first segment is the half from the box entry, its last sample takes on the tail to
+    // the box exit, so with the shading 1 (k_a alone) a pixel integrates exactly the ray's
+    // length L in the box, at every step: C (1 - (1 - a)^(L / Delta0)) + background (1 -
+    // a)^(L / Delta0), a per Delta0. (Riemann stands for the whole number of steps its samples
+    // do.) A ray shorter than Delta / 2 in the box has no sample: the background.
     const Volume v =
         test::volumeFrom({14, 12, 10}, {1, 0.8, 1.3}, [](int, int, int) { return 0.6f; });
     const TransferFunction tf = test::rampTf({1, 0.7, 0.4}, {0.3, 0.6, 1.0}, 0.0, 0.5);
     Renderer renderer(test::testContext(), v, tf);
     test::applyTestVariant(renderer);
+    // C_tf and alpha at f = 0.6 as both renderers read the transfer table (linear in it).
+    const std::vector<glm::vec4>& table = renderer.transferTable();
+    const double x = double(0.6f) * double(table.size() - 1);
+    const std::size_t i0 = std::min(std::size_t(x), table.size() - 2);
+    const glm::dvec4 tf06 = glm::mix(glm::dvec4(table[i0]), glm::dvec4(table[i0 + 1]), x - i0);
     for (bool skip : {true, false}) {
         renderer.setEmptySpaceSkipping(skip);
-        for (Integration integration : kSegmentIntegrations) {
-            const Mode mode = Mode::Local;
-            RenderParams p;
-            p.mode = mode;
-            p.width = 23;
-            p.height = 17;
-            p.stepScale = 1.0;
-            p.camera.azimuthDeg = 35;
-            p.earlyTermination = 0.0;
-            const Image riemann = renderer.render(p);
-            p.integration = integration;
-            const Image pre = renderer.render(p);
-            INFO(integrationName(integration) << " " << modeName(mode) << " skip " << skip);
-            // Exactly on buffers; an image sampler's blend of equal corners may differ from
-            // them in the last bit, so f_b = f_e can fail there by an ulp.
-            CHECK(maxAbs(riemann, pre) <= (renderer.context().usesImages() ? 1e-6 : 0.0));
-            if (skip) {
-                p.integration = Integration::Riemann;
-                const Image refRiemann = reference::render(v, renderer.transferTable(), p);
-                p.integration = integration;
-                const Image refPre = reference::render(v, renderer.transferTable(), p);
-                // The reference's trilinear weights sum to 1 only up to rounding.
-                CHECK(maxAbs(refRiemann, refPre) <= 1e-12);
-            }
+        const Mode mode = Mode::Local;
+        RenderParams p;
+        p.mode = mode;
+        p.width = 23;
+        p.height = 17;
+        p.stepScale = 1.0;
+        p.camera.azimuthDeg = 35;
+        p.earlyTermination = 0.0;
+        const Image riemann = renderer.render(p);
+        p.integration = Integration::Preintegrated;
+        const Image pre = renderer.render(p);
+        INFO("skip " << skip);
+        // Exactly on buffers; an image sampler's blend of equal corners may differ from them in
+        // the last bit, so f_b = f_e can fail there by an ulp.
+        CHECK(maxAbs(riemann, pre) <= (renderer.context().usesImages() ? 1e-6 : 0.0));
+        if (skip) {
+            p.integration = Integration::Riemann;
+            const Image refRiemann = reference::render(v, renderer.transferTable(), p);
+            p.integration = Integration::Preintegrated;
+            const Image refPre = reference::render(v, renderer.transferTable(), p);
+            // The reference's trilinear weights sum to 1 only up to rounding.
+            CHECK(maxAbs(refRiemann, refPre) <= 1e-12);
+        }
+        // Split: the box's length.
+        p.integration = Integration::Split;
+        p.fill.ka = 1.0;
+        p.fill.kd = 0.0;
+        p.fill.ks = 0.0;
+        p.background = {0.1, 0.2, 0.3};
+        const reference::detail::ViewFrame frame =
+            reference::detail::viewFrame(p.camera, v.extent());
+        for (double step : {1.0, 0.7, 2.5}) {
+            p.stepScale = step;
+            const double delta = step * v.referenceStep();
+            const Image gpu = renderer.render(p);
+            const Image ref = reference::render(v, renderer.transferTable(), p);
+            int hits = 0;
+            for (int j = 0; j < p.height; ++j)
+                for (int i = 0; i < p.width; ++i) {
+                    const reference::detail::Ray ray =
+                        reference::detail::primaryRay(frame, i, j, p.width, p.height);
+                    double t0 = 0, t1 = 0, length = 0;
+                    if (reference::detail::intersectBox(ray, 0.5 * v.extent(), t0, t1))
+                        length = std::max(t1 - std::max(t0, 0.0), 0.0);
+                    if (std::abs(length - 0.5 * delta) < 1e-4)
+                        continue; // a sample or none, as rounding goes
+                    const double t = length > 0.5 * delta
+                                         ? std::pow(1.0 - tf06.a, length / v.referenceStep())
+                                         : 1.0;
+                    hits += t < 1.0;
+                    const glm::dvec3 want = glm::dvec3(tf06) * (1.0 - t) + p.background * t;
+                    INFO("split step " << step << " pixel " << i << ", " << j << " length "
+                                       << length);
+                    for (int ch = 0; ch < 3; ++ch) {
+                        CHECK(gpu.pixel(i, j)[ch] == Approx(want[ch]).epsilon(2e-5));
+                        CHECK(ref.pixel(i, j)[ch] == Approx(want[ch]).epsilon(1e-6));
+                    }
+                }
+            CHECK(hits > p.width * p.height / 4);
         }
     }
-}
-
-// The mean f that colours a segment of constant kappa (alpha' = a per step) with C_tf linear in
-// f: f linear from f_b to f_e weighed by d alpha, i.e. at the centroid; split: each half linear
-// (through f_m), at its own centroid, the halves weighed by their alpha as seen from the front.
-double segmentMean(Integration integration, double a, double fb, double fm, double fe) {
-    auto centroid = [](double alpha) {
-        const double tau = -std::log1p(-alpha);
-        return 1.0 / tau - (1.0 - alpha) / alpha;
-    };
-    if (integration != Integration::Split)
-        return std::clamp(fb + (fe - fb) * centroid(a), 0.0, 1.0);
-    const double ah = 1.0 - std::sqrt(1.0 - a), sh = centroid(ah);
-    const double m1 = std::clamp(fb + (fm - fb) * sh, 0.0, 1.0);
-    const double m2 = std::clamp(fm + (fe - fm) * sh, 0.0, 1.0);
-    return (ah * m1 + (1.0 - ah) * ah * m2) / a;
 }
 
 // The ray of the two closed-form cases below: f rises linearly along x (f = 0.1 + 0.05 x at
@@ -245,18 +276,63 @@ RenderParams linearRay(Integration integration, double step) {
     p.stepScale = step;
     return p;
 }
-// Calls sample(u, f_b, f_m, f_e) for each sample of that ray at the step, front to back: u its
-// data cell coordinate, f_m at the segment's midpoint; the first segment is the plain sample at
-// its first point (f_b = f_m = f_e). f is clamped at the border, so the segment that crosses
-// x = nx - 1/2 at step 0.7 is not linear.
-template <class Sample> void forEachLinearSample(double step, Sample sample) {
+// One composited piece of a segment of the linear ray: its alpha' and the mean f that colours
+// it (C_tf is linear in f and kappa constant: f at the piece's opacity centroid).
+struct Piece {
+    double alpha, mean;
+};
+// The segments of that ray at the step for an opacity alpha per Delta0, front to back: each
+// segment's pieces (composited in turn) and u_c, the data cell coordinate of its opacity
+// centroid, where the cues are sampled. f is clamped at the border, so the segment that crosses
+// x = nx - 1/2 at step 0.7 is not linear; both renderers take f linear between their samples.
+// Pre-integration: one piece from the previous sample (the first segment is the plain sample
+// at its first point, f_b = f_e). Split: two halves through f at the midpoint, each of alpha'
+// over Delta / 2; the first segment is half 2 alone from the box entry u = nx (the midpoint of
+// the first sample), and the last sample, at u_K <= Delta, takes on the tail of length u_K to
+// the box exit u = 0, constant at f in its middle, with its centroid there.
+struct LinearSegment {
+    std::vector<Piece> pieces;
+    double centroidU = 0;
+};
+template <class Segment>
+void forEachLinearSegment(Integration integration, double alpha, double step, Segment segment) {
     auto f = [](double u) { return linearValue(std::clamp(u - 0.5, 0.0, kLinearNx - 1.0)); };
+    auto centroid = [](double a) { // of a constant kappa with opacity a over the interval
+        const double tau = -std::log1p(-a);
+        return 1.0 / tau - (1.0 - a) / a;
+    };
+    auto mean = [](double fb, double fe, double s) {
+        return std::clamp(fb + (fe - fb) * s, 0.0, 1.0);
+    };
+    const double a = 1.0 - std::pow(1.0 - alpha, step),
+                 ah = 1.0 - std::pow(1.0 - alpha, 0.5 * step);
     double previous = 0.0;
     for (int k = 0; (k + 0.5) * step < kLinearNx; ++k) {
         const double u = kLinearNx - (k + 0.5) * step;
-        const double fe = f(u), fb = k == 0 ? fe : previous;
-        const double fm = k == 0 ? fe : f(u + 0.5 * step);
-        sample(u, fb, fm, fe);
+        const double fe = f(u);
+        LinearSegment out;
+        // (piece, where its weight sits as a fraction of the step from the previous sample)
+        std::vector<std::pair<Piece, double>> pieces;
+        if (integration != Integration::Split) {
+            pieces.push_back({{a, mean(k == 0 ? fe : previous, fe, centroid(a))}, centroid(a)});
+        } else {
+            const double fm = f(u + 0.5 * step), sh = centroid(ah);
+            if (k > 0)
+                pieces.push_back({{ah, mean(previous, fm, sh)}, 0.5 * sh});
+            pieces.push_back({{ah, mean(fm, fe, sh)}, 0.5 * (1.0 + sh)});
+            if (u <= step) // the last sample
+                pieces.push_back(
+                    {{1.0 - std::pow(1.0 - alpha, u), f(0.5 * u)}, 1.0 + 0.5 * u / step});
+        }
+        double t = 1.0, weight = 0.0, at = 0.0;
+        for (const auto& [piece, position] : pieces) {
+            out.pieces.push_back(piece);
+            weight += t * piece.alpha;
+            at += t * piece.alpha * position;
+            t *= 1.0 - piece.alpha;
+        }
+        out.centroidU = u + (1.0 - at / weight) * step;
+        segment(out);
         previous = fe;
     }
 }
@@ -264,8 +340,8 @@ template <class Sample> void forEachLinearSample(double step, Sample sample) {
 TEST_CASE("a segment of constant kappa matches the closed form", "[preintegration]") {
     // The linear ray (above): a segment has alpha' = 1 - (1 - alpha)^(Delta / Delta0) and the
     // self-attenuated c_seg = C_tf at f_b + (f_e - f_b) s_c, s_c = 1 / tau - e^-tau / (1 -
-    // e^-tau) the centroid of tau = -ln(1 - alpha'). Split: the halves through f at the midpoint
-    // (segmentMean).
+    // e^-tau) the centroid of tau = -ln(1 - alpha'). Split: the halves through f at the
+    // midpoint, the entry half and the tail (forEachLinearSegment).
     const double alpha = 0.3;
     const glm::dvec3 background{0.1, 0.2, 0.3};
     const Volume v = linearVolume();
@@ -276,13 +352,13 @@ TEST_CASE("a segment of constant kappa matches the closed form", "[preintegratio
         for (double step : {1.0, 0.7, 2.5}) {
             RenderParams p = linearRay(integration, step);
             p.background = background;
-            const double a = 1.0 - std::pow(1.0 - alpha, step);
             glm::dvec3 want(0.0);
             double t = 1.0;
-            forEachLinearSample(step, [&](double, double fb, double fm, double fe) {
-                const double mean = segmentMean(integration, a, fb, fm, fe);
-                want += t * a * (kC0 + (kC1 - kC0) * mean);
-                t *= 1.0 - a;
+            forEachLinearSegment(integration, alpha, step, [&](const LinearSegment& segment) {
+                for (const Piece& piece : segment.pieces) {
+                    want += t * piece.alpha * (kC0 + (kC1 - kC0) * piece.mean);
+                    t *= 1.0 - piece.alpha;
+                }
             });
             want += t * background;
             const Image gpu = renderer.render(p);
@@ -300,7 +376,8 @@ TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegra
     // and the light beside the ray at (0, 3, 0): f rises along x, so N = -x everywhere (the
     // clamped border taps keep the gradient along +x) and the shading is |l_x| = |q_x| /
     // |(0, 3, 0) - q|, far from linear along the ray. Each segment's colour is shaded at
-    // q = x_k + (1 - s_c) Delta (the ray runs along -x), s_c = 1 / tau - e^-tau / (1 - e^-tau).
+    // q = x_k + (1 - s_c) Delta (the ray runs along -x), s_c = 1 / tau - e^-tau / (1 - e^-tau);
+    // split: s_c of its pieces together (forEachLinearSegment), the tail's included.
     const double alpha = 0.4;
     const Volume v = linearVolume();
     const TransferFunction tf = test::rampTf(kC0, kC1, alpha, alpha);
@@ -313,17 +390,15 @@ TEST_CASE("the cues are sampled at the segment's opacity centroid", "[preintegra
             p.fill.kd = 1.0;
             p.fill.position = glm::dvec3(0.0, 3.0, 0.0);
             p.background = {0, 0, 0};
-            const double a = 1.0 - std::pow(1.0 - alpha, step);
-            const double tau = -std::log1p(-a), sc = 1.0 / tau - (1.0 - a) / a;
             glm::dvec3 want(0.0);
             double t = 1.0;
-            forEachLinearSample(step, [&](double u, double fb, double fm, double fe) {
-                const double mean = segmentMean(integration, a, fb, fm, fe);
-                // split: the halves' combined centroid, the same for a constant kappa
-                const double qx = u + (1.0 - sc) * step - 0.5 * kLinearNx; // box frame, centred
+            forEachLinearSegment(integration, alpha, step, [&](const LinearSegment& segment) {
+                const double qx = segment.centroidU - 0.5 * kLinearNx; // box frame, centred
                 const double shading = std::abs(qx) / std::sqrt(qx * qx + 9.0);
-                want += t * a * shading * (kC0 + (kC1 - kC0) * mean);
-                t *= 1.0 - a;
+                for (const Piece& piece : segment.pieces) {
+                    want += t * piece.alpha * shading * (kC0 + (kC1 - kC0) * piece.mean);
+                    t *= 1.0 - piece.alpha;
+                }
             });
             const Image gpu = renderer.render(p);
             const Image ref = reference::render(v, renderer.transferTable(), p);
