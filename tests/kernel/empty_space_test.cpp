@@ -262,7 +262,7 @@ TEST_CASE("a ray along a brick face leaps and ends", "[skip]") {
                     CHECK(m <= 5e-4); // the image agreement bound (tests/image)
                     ++compared;
                 }
-    CHECK(compared == 32);
+    CHECK(compared == 8 * int(allIntegrations().size()));
 }
 
 TEST_CASE("a segment that cuts a visible brick's corner is not leapt over", "[skip]") {
