@@ -484,6 +484,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                                                                  mx) != 0);
             }
 #endif
+#ifdef KL_SPLIT_BOX
+            // The last sample is never leapt over: it takes on the tail to the box exit.
+            const lanei lastSample =
+                kl_convert_lanei_sat(ceil((t1 - t0) / step - 0.5f) - 1.0f);
+            leap = leap & (i < lastSample);
+#endif
 #else
             const lanei leap = active & !occupied;
 #endif
@@ -507,7 +513,11 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 // (tExit behind the eye) to INT_MAX, and i + 1 then back to INT_MIN, before
                 // the ray, for ever.
                 const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f) - 1.0f);
+#ifdef KL_SPLIT_BOX
+                i = select(i, max(i, min(to, lastSample - 1)), leap);
+#else
                 i = select(i, max(i, to), leap);
+#endif
             }
 #ifdef KL_PREINTEGRATED
             havePrev = havePrev & !leap;
