@@ -219,8 +219,8 @@ ViewState viewFromJson(const json& j, const std::string& source) {
     if (auto i = parseIntegration(integration))
         p.integration = *i;
     else
-        throw top.fail("integration",
-                       "expected \"riemann\" or \"preintegrated\", got \"" + integration + "\"");
+        throw top.fail("integration", std::string("expected ") + integrationChoices() + ", got \"" +
+                                          integration + "\"");
 
     if (const json* key = top.find("key_light")) {
         ObjectReader r(*key, source, "key_light.");

@@ -57,6 +57,18 @@ TEST_CASE("a saved view with split-box loads as split and is saved as split",
     const ViewState v = viewFromJson(nlohmann::json::parse(R"({"integration": "split-box"})"), "v");
     CHECK(v.params.integration == Integration::Split);
     CHECK(viewToJson(v)["integration"] == "split");
+    // An unknown name is refused with the field and every choice in the message.
+    try {
+        viewFromJson(nlohmann::json::parse(R"({"integration": "simpson"})"), "v.json");
+        FAIL("an unknown integration was accepted");
+    } catch (const std::exception& e) {
+        const std::string what = e.what();
+        INFO(what);
+        CHECK(what.find("integration") != std::string::npos);
+        CHECK(what.find("simpson") != std::string::npos);
+        for (Integration i : allIntegrations())
+            CHECK(what.find(integrationName(i)) != std::string::npos);
+    }
 }
 
 TEST_CASE("render --integration split-box renders split's image", "[cli][integration]") {
