@@ -321,6 +321,24 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+// The grids' point at sample i of the ray o + t d, in the march's own arithmetic (the same floats
+// as the loop's ux, uy, uz there): g at a sample that was not shaded is read only when the next
+// segment needs it.
+KL_INLINE kl_point kl_sample_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
+                                   lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
+    const float3 h = p->halfExtent.xyz;
+    const lanef t = t0 + (kl_convert_lanef(i) + 0.5f) * step;
+    const lanef posx = ox + t * dx, posy = oy + t * dy, posz = oz + t * dz;
+#ifdef KL_PART
+    const lanef uz = (posz + h.z) * p->invSpacing.z - (float)p->part.z;
+#else
+    const lanef uz = (posz + h.z) * p->invSpacing.z;
+#endif
+    return kl_point_at(n, (posx + h.x) * p->invSpacing.x, (posy + h.y) * p->invSpacing.y, uz);
+}
+#endif
+
 #if defined(KL_PREINTEGRATED) && defined(KL_SKIP_EMPTY)
 // The grids' point at sample i - 1 of the ray o + t d (samples at t0 + (i + 0.5) step): after a
 // leap the segment into sample i has no carried f_b (nor g_b), so they are sampled again there.
@@ -387,7 +405,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     lanef fPrev = 0.0f;
     lanei havePrev = 0;
 #if defined(KL_SPLIT) && defined(KL_CUE_O)
-    lanef gPrev = 0.0f; // g at sample i - 1 where havePrev
+    // g at sample i - 1 where haveG: read where that sample shaded, else when a segment needs it.
+    lanef gPrev = 0.0f;
+    lanei haveG = 0;
 #endif
 #ifdef KL_SKIP_EMPTY
     // Sample i - 1 lies in an empty brick (or before the visible box): a segment between two
@@ -511,6 +531,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             }
 #ifdef KL_PREINTEGRATED
             havePrev = havePrev & !leap;
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+            haveG = haveG & !leap;
+#endif
             work = active & !leap;
 #else
             work = active & occupied;
@@ -538,22 +561,15 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SPLIT
             // docs/model.md "Pre-integrated segments": the segment from sample i - 1 to i is two
             // halves through the data at its midpoint, each read from the table of Delta / 2.
-            // f_b and g_b at the previous sample, carried, or sampled again after a leap; a
-            // ray's first segment is constant (f_b = f_m = f, g_b = g_m = g).
+            // f_b at the previous sample, carried, or sampled again after a leap; a ray's first
+            // segment is constant (f_b = f_m = f, and below g_b = g_m = g).
             lanei hasPrev = havePrev;
             lanef fb = fPrev;
-#ifdef KL_CUE_O
-            lanef gb = gPrev;
-            const lanef ge = kl_ray_shape(shape, n, &at, p.shapeDecode);
-#endif
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
                 const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
-#ifdef KL_CUE_O
-                gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), refetch);
-#endif
             }
             hasPrev = hasPrev | refetch;
             prevEmpty = select(prevEmpty, !occupied, work);
@@ -577,11 +593,6 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
             const lanef fm = select(f, kl_ray_data(volume, n, &atm), withMid);
             fb = select(fm, fb, hasPrev);
-#ifdef KL_CUE_O
-            const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), withMid);
-            gb = select(gm, gb, hasPrev);
-            gPrev = select(gPrev, ge, work);
-#endif
             fPrev = select(fPrev, f, work);
             havePrev = havePrev | work;
             // (alpha c, alpha, alpha s) of each half, bilinear in the table: half 1 at
@@ -651,37 +662,58 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
 #endif
             if (kl_any(shade)) {
+#ifdef KL_PREINTEGRATED
+                // The plain sample's alpha and colour serve constant segments alone: read and
+                // computed only where a lane has one (the other lanes' values are replaced).
+                const lanei plain = shade & flat;
+                lanef logT = 0.0f, cr = 0.0f, cg = 0.0f, cb = 0.0f;
+                if (kl_any(plain)) {
+                    logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
+                    cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
+                    cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
+                    cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+                }
+#else
                 // M5 (transfer.clh's kl_log_transmittance, per lane).
                 lanef logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
                 lanef cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
                 lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
                 lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+#endif
 #ifdef KL_PREINTEGRATED
 #ifdef KL_SPLIT
                 // A constant segment: the plain sample's alpha; each half's centroid is
                 // 1 / tau_h - e^-tau_h / (1 - e^-tau_h) of its optical depth tau_h = tau / 2
                 // (host/preintegration.h constantCentroid), and the segment's
                 // 1 / tau - e^-tau / (1 - e^-tau).
-                const lanef tau = -logT, tauH = 0.5f * tau;
-                lanef centroid =
-                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
-                lanef s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
-                                  0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
-                lanef s2 = s1;
-                lanef alpha = -expm1(logT);
+                lanef centroid = 0.0f, s1 = 0.0f, alpha = 0.0f, wH = 0.0f;
+                if (kl_any(plain)) {
+                    const lanef tau = -logT, tauH = 0.5f * tau;
+                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                    s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
+                                0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
+                    alpha = -expm1(logT);
 #ifdef KL_SPLIT_BOX
-                // A constant first segment of split-box is its half 2 alone.
-                alpha = select(alpha, -expm1(-tauH), entry);
-                centroid = select(centroid, 0.5f * (1.0f + s2), entry);
+                    // A constant first segment of split-box is its half 2 alone.
+                    alpha = select(alpha, -expm1(-tauH), entry);
+                    centroid = select(centroid, 0.5f * (1.0f + s1), entry);
 #endif
+#ifdef KL_CUE_O
+                    // S of a constant segment: its halves' S weighed by their alpha.
+                    const lanef aH = -expm1(-tauH);
+                    wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
+#endif
+                }
+                lanef s2 = s1;
                 // Otherwise the halves: alpha = 1 - (1 - alpha_1)(1 - alpha_2), s_h = (alpha s)_h
                 // / alpha_h, the segment's centroid from both.
                 const lanei segment = shade & !flat;
                 const lanef a1 = select((lanef)(1.0f), alpha1, alpha1 > 0.0f);
                 const lanef a2 = select((lanef)(1.0f), alpha2, alpha2 > 0.0f);
-                s1 = select(s1, KL_HALF1(4) / a1, segment);
-                s2 = select(s2, KL_HALF2(4) / a2, segment);
+                const lanef as1 = KL_HALF1(4), as2 = KL_HALF2(4); // (alpha s)_h
+                s1 = select(s1, as1 / a1, segment);
+                s2 = select(s2, as2 / a2, segment);
                 const lanef behind = 1.0f - alpha1; // half 2 seen through half 1
                 const lanef aSeg = alpha1 + behind * alpha2;
 #ifdef KL_SPLIT_BOX
@@ -693,14 +725,25 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 alpha = select(alpha, aSeg, segment);
                 centroid = select(
                     centroid,
-                    0.5f * (KL_HALF1(4) + behind * (alpha2 + KL_HALF2(4))) * inv, segment);
+                    0.5f * (as1 + behind * (alpha2 + as2)) * inv, segment);
 #ifdef KL_CUE_O
+                // g at the three points, read only where a lane shades: g_b carried where
+                // sample i - 1 shaded, else read there now.
+                const lanef ge = kl_ray_shape(shape, n, &at, p.shapeDecode);
+                const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), withMid);
+                lanef gb = gPrev;
+                const lanei readB = shade & hasPrev & !haveG;
+                if (kl_any(readB)) {
+                    const kl_point atb =
+                        kl_sample_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i - 1, step);
+                    gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), readB);
+                }
+                gb = select(gm, gb, hasPrev);
+                gPrev = select(gPrev, ge, shade);
                 // S per half at the half's centroid, from g linear between the three points;
                 // a constant segment weighs them by its halves' alpha.
                 const lanef shape1 = clamp(gb + (gm - gb) * s1 + p.shading.x, 0.0f, 1.0f);
                 const lanef shape2 = clamp(gm + (ge - gm) * s2 + p.shading.x, 0.0f, 1.0f);
-                const lanef aH = -expm1(-tauH);
-                const lanef wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
                 lanef segS = mix(shape2, shape1, wH);
 #ifdef KL_SPLIT_BOX
                 segS = select(segS, shape2, entry);
@@ -769,11 +812,13 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #else
                 // A constant segment: the centroid 1 / tau - e^-tau / (1 - e^-tau) of its
                 // optical depth tau (host/preintegration.h constantCentroid).
-                const lanef tau = -logT;
-                lanef centroid =
-                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
-                lanef alpha = -expm1(logT);
+                lanef centroid = 0.0f, alpha = 0.0f;
+                if (kl_any(plain)) {
+                    const lanef tau = -logT;
+                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                    alpha = -expm1(logT);
+                }
                 // Otherwise alpha_seg and c_seg, s_c = (alpha c, alpha s_c) / alpha_seg.
                 const lanei segment = shade & !flat;
                 if (kl_any(segment)) {
@@ -888,6 +933,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 trans = select(trans, trans * (1.0f - alpha), shade);
                 active = active & !(shade & (trans < p.march.z)); // early termination
             }
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+            haveG = select(haveG, shade, work);
+#endif
         }
         i = select(i, i + 1, active);
     }
