@@ -321,6 +321,39 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
+#ifdef KL_PREINTEGRATED
+// Channels 0..2 (alpha c_seg) of the segment table's entries at e, per lane: with 8 lanes one
+// 16-byte load per lane, transposed, instead of three scalar loads per lane (the same floats).
+KL_INLINE void kl_gather_rgb(__global const float* a, lanei e, lanef* r, lanef* g, lanef* b) {
+#if KL_LANES == 8
+    const float4 q0 = vload4(0, a + e.s0), q1 = vload4(0, a + e.s1);
+    const float4 q2 = vload4(0, a + e.s2), q3 = vload4(0, a + e.s3);
+    const float4 q4 = vload4(0, a + e.s4), q5 = vload4(0, a + e.s5);
+    const float4 q6 = vload4(0, a + e.s6), q7 = vload4(0, a + e.s7);
+    *r = (lanef)(q0.x, q1.x, q2.x, q3.x, q4.x, q5.x, q6.x, q7.x);
+    *g = (lanef)(q0.y, q1.y, q2.y, q3.y, q4.y, q5.y, q6.y, q7.y);
+    *b = (lanef)(q0.z, q1.z, q2.z, q3.z, q4.z, q5.z, q6.z, q7.z);
+#else
+    *r = kl_gather(a, e);
+    *g = kl_gather(a, e + 1);
+    *b = kl_gather(a, e + 2);
+#endif
+}
+// alpha c_seg bilinear over the entries at r0, r0 + 5 (row f_b) and r1, r1 + 5 (the next row),
+// the blend of KL_ENTRY below.
+KL_INLINE void kl_segment_rgb(__global const float* a, lanei r0, lanei r1, lanef wr, lanef wc,
+                              lanef* r, lanef* g, lanef* b) {
+    lanef r00, g00, b00, r01, g01, b01, r10, g10, b10, r11, g11, b11;
+    kl_gather_rgb(a, r0, &r00, &g00, &b00);
+    kl_gather_rgb(a, r0 + 5, &r01, &g01, &b01);
+    kl_gather_rgb(a, r1, &r10, &g10, &b10);
+    kl_gather_rgb(a, r1 + 5, &r11, &g11, &b11);
+    *r = mix(mix(r00, r01, wc), mix(r10, r11, wc), wr);
+    *g = mix(mix(g00, g01, wc), mix(g10, g11, wc), wr);
+    *b = mix(mix(b00, b01, wc), mix(b10, b11, wc), wr);
+}
+#endif
+
 #if defined(KL_SPLIT) && defined(KL_CUE_O)
 // The grids' point at sample i of the ray o + t d, in the march's own arithmetic (the same floats
 // as the loop's ux, uy, uz there): g at a sample that was not shaded is read only when the next
@@ -753,12 +786,17 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef shape1 = 1.0f, shape2 = 1.0f;
 #endif
                 // c_seg = (alpha c)_1 S_1 + (1 - alpha_1) (alpha c)_2 S_2, over alpha.
-                cr = select(cr, (KL_HALF1(0) * shape1 + behind * KL_HALF2(0) * shape2) * inv,
-                            segment);
-                cg = select(cg, (KL_HALF1(1) * shape1 + behind * KL_HALF2(1) * shape2) * inv,
-                            segment);
-                cb = select(cb, (KL_HALF1(2) * shape1 + behind * KL_HALF2(2) * shape2) * inv,
-                            segment);
+                lanef r1, g1, b1, r2, g2, b2;
+                kl_segment_rgb(segments, h10, h11, wb, wm, &r1, &g1, &b1);
+                kl_segment_rgb(segments, h20, h21, wm, we, &r2, &g2, &b2);
+#ifdef KL_SPLIT_BOX
+                r1 = select(r1, (lanef)(0.0f), entry);
+                g1 = select(g1, (lanef)(0.0f), entry);
+                b1 = select(b1, (lanef)(0.0f), entry);
+#endif
+                cr = select(cr, (r1 * shape1 + behind * r2 * shape2) * inv, segment);
+                cg = select(cg, (g1 * shape1 + behind * g2 * shape2) * inv, segment);
+                cb = select(cb, (b1 * shape1 + behind * b2 * shape2) * inv, segment);
 #ifdef KL_SPLIT_BOX
                 // The last sample: the tail from it to the box exit, constant at f and g at the
                 // tail's middle (the plain sample's alpha over the tail's length, centroid at
@@ -824,9 +862,11 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 if (kl_any(segment)) {
                     const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
                     alpha = select(alpha, aSeg, segment);
-                    cr = select(cr, KL_SEGMENT(0) * inv, segment);
-                    cg = select(cg, KL_SEGMENT(1) * inv, segment);
-                    cb = select(cb, KL_SEGMENT(2) * inv, segment);
+                    lanef rs, gs, bs;
+                    kl_segment_rgb(segments, s0, s1, wb, we, &rs, &gs, &bs);
+                    cr = select(cr, rs * inv, segment);
+                    cg = select(cg, gs * inv, segment);
+                    cb = select(cb, bs * inv, segment);
                     centroid = select(centroid, KL_SEGMENT(4) * inv, segment);
                 }
 #undef KL_SEGMENT
