@@ -321,6 +321,57 @@ inline lanef kl_len(lanef x, lanef y, lanef z) {
     return sqrt(x * x + y * y + z * z);
 }
 
+#ifdef KL_PREINTEGRATED
+// Channels 0..2 (alpha c_seg) of the segment table's entries at e, per lane: with 8 lanes one
+// 16-byte load per lane, transposed, instead of three scalar loads per lane (the same floats).
+KL_INLINE void kl_gather_rgb(__global const float* a, lanei e, lanef* r, lanef* g, lanef* b) {
+#if KL_LANES == 8
+    const float4 q0 = vload4(0, a + e.s0), q1 = vload4(0, a + e.s1);
+    const float4 q2 = vload4(0, a + e.s2), q3 = vload4(0, a + e.s3);
+    const float4 q4 = vload4(0, a + e.s4), q5 = vload4(0, a + e.s5);
+    const float4 q6 = vload4(0, a + e.s6), q7 = vload4(0, a + e.s7);
+    *r = (lanef)(q0.x, q1.x, q2.x, q3.x, q4.x, q5.x, q6.x, q7.x);
+    *g = (lanef)(q0.y, q1.y, q2.y, q3.y, q4.y, q5.y, q6.y, q7.y);
+    *b = (lanef)(q0.z, q1.z, q2.z, q3.z, q4.z, q5.z, q6.z, q7.z);
+#else
+    *r = kl_gather(a, e);
+    *g = kl_gather(a, e + 1);
+    *b = kl_gather(a, e + 2);
+#endif
+}
+// alpha c_seg bilinear over the entries at r0, r0 + 5 (row f_b) and r1, r1 + 5 (the next row),
+// the blend of KL_ENTRY below.
+KL_INLINE void kl_segment_rgb(__global const float* a, lanei r0, lanei r1, lanef wr, lanef wc,
+                              lanef* r, lanef* g, lanef* b) {
+    lanef r00, g00, b00, r01, g01, b01, r10, g10, b10, r11, g11, b11;
+    kl_gather_rgb(a, r0, &r00, &g00, &b00);
+    kl_gather_rgb(a, r0 + 5, &r01, &g01, &b01);
+    kl_gather_rgb(a, r1, &r10, &g10, &b10);
+    kl_gather_rgb(a, r1 + 5, &r11, &g11, &b11);
+    *r = mix(mix(r00, r01, wc), mix(r10, r11, wc), wr);
+    *g = mix(mix(g00, g01, wc), mix(g10, g11, wc), wr);
+    *b = mix(mix(b00, b01, wc), mix(b10, b11, wc), wr);
+}
+#endif
+
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+// The grids' point at sample i of the ray o + t d, in the march's own arithmetic (the same floats
+// as the loop's ux, uy, uz there): g at a sample that was not shaded is read only when the next
+// segment needs it.
+KL_INLINE kl_point kl_sample_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
+                                   lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
+    const float3 h = p->halfExtent.xyz;
+    const lanef t = t0 + (kl_convert_lanef(i) + 0.5f) * step;
+    const lanef posx = ox + t * dx, posy = oy + t * dy, posz = oz + t * dz;
+#ifdef KL_PART
+    const lanef uz = (posz + h.z) * p->invSpacing.z - (float)p->part.z;
+#else
+    const lanef uz = (posz + h.z) * p->invSpacing.z;
+#endif
+    return kl_point_at(n, (posx + h.x) * p->invSpacing.x, (posy + h.y) * p->invSpacing.y, uz);
+}
+#endif
+
 #if defined(KL_PREINTEGRATED) && defined(KL_SKIP_EMPTY)
 // The grids' point at sample i - 1 of the ray o + t d (samples at t0 + (i + 0.5) step): after a
 // leap the segment into sample i has no carried f_b (nor g_b), so they are sampled again there.
@@ -387,7 +438,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     lanef fPrev = 0.0f;
     lanei havePrev = 0;
 #if defined(KL_SPLIT) && defined(KL_CUE_O)
-    lanef gPrev = 0.0f; // g at sample i - 1 where havePrev
+    // g at sample i - 1 where haveG: read where that sample shaded, else when a segment needs it.
+    lanef gPrev = 0.0f;
+    lanei haveG = 0;
 #endif
 #ifdef KL_SKIP_EMPTY
     // Sample i - 1 lies in an empty brick (or before the visible box): a segment between two
@@ -521,6 +574,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             }
 #ifdef KL_PREINTEGRATED
             havePrev = havePrev & !leap;
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+            haveG = haveG & !leap;
+#endif
             work = active & !leap;
 #else
             work = active & occupied;
@@ -548,22 +604,15 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SPLIT
             // docs/model.md "Pre-integrated segments": the segment from sample i - 1 to i is two
             // halves through the data at its midpoint, each read from the table of Delta / 2.
-            // f_b and g_b at the previous sample, carried, or sampled again after a leap; a
-            // ray's first segment is constant (f_b = f_m = f, g_b = g_m = g).
+            // f_b at the previous sample, carried, or sampled again after a leap; a ray's first
+            // segment is constant (f_b = f_m = f, and below g_b = g_m = g).
             lanei hasPrev = havePrev;
             lanef fb = fPrev;
-#ifdef KL_CUE_O
-            lanef gb = gPrev;
-            const lanef ge = kl_ray_shape(shape, n, &at, p.shapeDecode);
-#endif
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
                 const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
-#ifdef KL_CUE_O
-                gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), refetch);
-#endif
             }
             hasPrev = hasPrev | refetch;
             prevEmpty = select(prevEmpty, !occupied, work);
@@ -587,11 +636,6 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
             const lanef fm = select(f, kl_ray_data(volume, n, &atm), withMid);
             fb = select(fm, fb, hasPrev);
-#ifdef KL_CUE_O
-            const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), withMid);
-            gb = select(gm, gb, hasPrev);
-            gPrev = select(gPrev, ge, work);
-#endif
             fPrev = select(fPrev, f, work);
             havePrev = havePrev | work;
             // (alpha c, alpha, alpha s) of each half, bilinear in the table: half 1 at
@@ -661,37 +705,58 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
 #endif
             if (kl_any(shade)) {
+#ifdef KL_PREINTEGRATED
+                // The plain sample's alpha and colour serve constant segments alone: read and
+                // computed only where a lane has one (the other lanes' values are replaced).
+                const lanei plain = shade & flat;
+                lanef logT = 0.0f, cr = 0.0f, cg = 0.0f, cb = 0.0f;
+                if (kl_any(plain)) {
+                    logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
+                    cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
+                    cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
+                    cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+                }
+#else
                 // M5 (transfer.clh's kl_log_transmittance, per lane).
                 lanef logT = p.march.y * fmax(log1p(-clamp(alphaTf, 0.0f, 1.0f)), -16.118095651f);
                 lanef cr = mix(kl_gather(transfer, k), kl_gather(transfer, k + 4), w);
                 lanef cg = mix(kl_gather(transfer, k + 1), kl_gather(transfer, k + 5), w);
                 lanef cb = mix(kl_gather(transfer, k + 2), kl_gather(transfer, k + 6), w);
+#endif
 #ifdef KL_PREINTEGRATED
 #ifdef KL_SPLIT
                 // A constant segment: the plain sample's alpha; each half's centroid is
                 // 1 / tau_h - e^-tau_h / (1 - e^-tau_h) of its optical depth tau_h = tau / 2
                 // (host/preintegration.h constantCentroid), and the segment's
                 // 1 / tau - e^-tau / (1 - e^-tau).
-                const lanef tau = -logT, tauH = 0.5f * tau;
-                lanef centroid =
-                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
-                lanef s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
-                                  0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
-                lanef s2 = s1;
-                lanef alpha = -expm1(logT);
+                lanef centroid = 0.0f, s1 = 0.0f, alpha = 0.0f, wH = 0.0f;
+                if (kl_any(plain)) {
+                    const lanef tau = -logT, tauH = 0.5f * tau;
+                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                    s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
+                                0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
+                    alpha = -expm1(logT);
 #ifdef KL_SPLIT_BOX
-                // A constant first segment of split-box is its half 2 alone.
-                alpha = select(alpha, -expm1(-tauH), entry);
-                centroid = select(centroid, 0.5f * (1.0f + s2), entry);
+                    // A constant first segment of split-box is its half 2 alone.
+                    alpha = select(alpha, -expm1(-tauH), entry);
+                    centroid = select(centroid, 0.5f * (1.0f + s1), entry);
 #endif
+#ifdef KL_CUE_O
+                    // S of a constant segment: its halves' S weighed by their alpha.
+                    const lanef aH = -expm1(-tauH);
+                    wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
+#endif
+                }
+                lanef s2 = s1;
                 // Otherwise the halves: alpha = 1 - (1 - alpha_1)(1 - alpha_2), s_h = (alpha s)_h
                 // / alpha_h, the segment's centroid from both.
                 const lanei segment = shade & !flat;
                 const lanef a1 = select((lanef)(1.0f), alpha1, alpha1 > 0.0f);
                 const lanef a2 = select((lanef)(1.0f), alpha2, alpha2 > 0.0f);
-                s1 = select(s1, KL_HALF1(4) / a1, segment);
-                s2 = select(s2, KL_HALF2(4) / a2, segment);
+                const lanef as1 = KL_HALF1(4), as2 = KL_HALF2(4); // (alpha s)_h
+                s1 = select(s1, as1 / a1, segment);
+                s2 = select(s2, as2 / a2, segment);
                 const lanef behind = 1.0f - alpha1; // half 2 seen through half 1
                 const lanef aSeg = alpha1 + behind * alpha2;
 #ifdef KL_SPLIT_BOX
@@ -703,14 +768,25 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 alpha = select(alpha, aSeg, segment);
                 centroid = select(
                     centroid,
-                    0.5f * (KL_HALF1(4) + behind * (alpha2 + KL_HALF2(4))) * inv, segment);
+                    0.5f * (as1 + behind * (alpha2 + as2)) * inv, segment);
 #ifdef KL_CUE_O
+                // g at the three points, read only where a lane shades: g_b carried where
+                // sample i - 1 shaded, else read there now.
+                const lanef ge = kl_ray_shape(shape, n, &at, p.shapeDecode);
+                const lanef gm = select(ge, kl_ray_shape(shape, n, &atm, p.shapeDecode), withMid);
+                lanef gb = gPrev;
+                const lanei readB = shade & hasPrev & !haveG;
+                if (kl_any(readB)) {
+                    const kl_point atb =
+                        kl_sample_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i - 1, step);
+                    gb = select(gb, kl_ray_shape(shape, n, &atb, p.shapeDecode), readB);
+                }
+                gb = select(gm, gb, hasPrev);
+                gPrev = select(gPrev, ge, shade);
                 // S per half at the half's centroid, from g linear between the three points;
                 // a constant segment weighs them by its halves' alpha.
                 const lanef shape1 = clamp(gb + (gm - gb) * s1 + p.shading.x, 0.0f, 1.0f);
                 const lanef shape2 = clamp(gm + (ge - gm) * s2 + p.shading.x, 0.0f, 1.0f);
-                const lanef aH = -expm1(-tauH);
-                const lanef wH = aH / select((lanef)(1.0f), aH + (1.0f - aH) * aH, aH > 0.0f);
                 lanef segS = mix(shape2, shape1, wH);
 #ifdef KL_SPLIT_BOX
                 segS = select(segS, shape2, entry);
@@ -720,12 +796,17 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef shape1 = 1.0f, shape2 = 1.0f;
 #endif
                 // c_seg = (alpha c)_1 S_1 + (1 - alpha_1) (alpha c)_2 S_2, over alpha.
-                cr = select(cr, (KL_HALF1(0) * shape1 + behind * KL_HALF2(0) * shape2) * inv,
-                            segment);
-                cg = select(cg, (KL_HALF1(1) * shape1 + behind * KL_HALF2(1) * shape2) * inv,
-                            segment);
-                cb = select(cb, (KL_HALF1(2) * shape1 + behind * KL_HALF2(2) * shape2) * inv,
-                            segment);
+                lanef r1, g1, b1, r2, g2, b2;
+                kl_segment_rgb(segments, h10, h11, wb, wm, &r1, &g1, &b1);
+                kl_segment_rgb(segments, h20, h21, wm, we, &r2, &g2, &b2);
+#ifdef KL_SPLIT_BOX
+                r1 = select(r1, (lanef)(0.0f), entry);
+                g1 = select(g1, (lanef)(0.0f), entry);
+                b1 = select(b1, (lanef)(0.0f), entry);
+#endif
+                cr = select(cr, (r1 * shape1 + behind * r2 * shape2) * inv, segment);
+                cg = select(cg, (g1 * shape1 + behind * g2 * shape2) * inv, segment);
+                cb = select(cb, (b1 * shape1 + behind * b2 * shape2) * inv, segment);
 #ifdef KL_SPLIT_BOX
                 // The last sample: the tail from it to the box exit, constant at f and g at the
                 // tail's middle (the plain sample's alpha over the tail's length, centroid at
@@ -779,19 +860,23 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #else
                 // A constant segment: the centroid 1 / tau - e^-tau / (1 - e^-tau) of its
                 // optical depth tau (host/preintegration.h constantCentroid).
-                const lanef tau = -logT;
-                lanef centroid =
-                    select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                           0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
-                lanef alpha = -expm1(logT);
+                lanef centroid = 0.0f, alpha = 0.0f;
+                if (kl_any(plain)) {
+                    const lanef tau = -logT;
+                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
+                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                    alpha = -expm1(logT);
+                }
                 // Otherwise alpha_seg and c_seg, s_c = (alpha c, alpha s_c) / alpha_seg.
                 const lanei segment = shade & !flat;
                 if (kl_any(segment)) {
                     const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
                     alpha = select(alpha, aSeg, segment);
-                    cr = select(cr, KL_SEGMENT(0) * inv, segment);
-                    cg = select(cg, KL_SEGMENT(1) * inv, segment);
-                    cb = select(cb, KL_SEGMENT(2) * inv, segment);
+                    lanef rs, gs, bs;
+                    kl_segment_rgb(segments, s0, s1, wb, we, &rs, &gs, &bs);
+                    cr = select(cr, rs * inv, segment);
+                    cg = select(cg, gs * inv, segment);
+                    cb = select(cb, bs * inv, segment);
                     centroid = select(centroid, KL_SEGMENT(4) * inv, segment);
                 }
 #undef KL_SEGMENT
@@ -898,6 +983,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 trans = select(trans, trans * (1.0f - alpha), shade);
                 active = active & !(shade & (trans < p.march.z)); // early termination
             }
+#if defined(KL_SPLIT) && defined(KL_CUE_O)
+            haveG = select(haveG, shade, work);
+#endif
         }
         i = select(i, i + 1, active);
     }
