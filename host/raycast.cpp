@@ -140,8 +140,8 @@ std::string raycastOptions(Mode mode, bool orthographic, bool useImages, bool sk
         options += " -DKL_SKIP_EMPTY";
     if (integration != Integration::Riemann)
         options += " -DKL_PREINTEGRATED";
-    if (isSplit(integration)) // split has the box's ends (KL_SPLIT_BOX) always
-        options += " -DKL_SPLIT -DKL_SPLIT_BOX";
+    if (isSplit(integration))
+        options += " -DKL_SPLIT";
     if (!dataOptions.empty())
         options += " " + dataOptions;
     return options;

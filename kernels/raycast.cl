@@ -17,7 +17,10 @@
 //   extended in docs/model.md: each sample composites the segment from the previous sample, read
 //   from `segments`, a table of p.segments.x^2 entries of 5 floats over (f_b, f_e), row f_b
 //   (host/preintegration.h), and samples the cues at the segment's opacity centroid; unread
-//   without it).
+//   without it). KL_SPLIT with it: split segments (docs/model.md "Split segments"), each two
+//   halves through the data at its midpoint, read from the table of half the step; a ray's first
+//   segment is half 2 alone, from the box entry, and its last sample takes on the tail to the box
+//   exit.
 //   KL_PART (host/distributed.*): a rank's part of a distributed render: the box is the whole
 //   volume's (p.halfExtent), the grids are the rank's slab plus ghost layers starting at global
 //   voxel z = p.part.z, only samples with global u_z in [p.part.x, p.part.y) count (pre-
@@ -354,10 +357,11 @@ KL_INLINE void kl_segment_rgb(__global const float* a, lanei r0, lanei r1, lanef
 }
 #endif
 
-#if defined(KL_SPLIT) && defined(KL_CUE_O)
+#if defined(KL_PREINTEGRATED)
 // The grids' point at sample i of the ray o + t d, in the march's own arithmetic (the same floats
-// as the loop's ux, uy, uz there): g at a sample that was not shaded is read only when the next
-// segment needs it.
+// as the loop's ux, uy, uz there, KL_PART's offset included): g at a sample that was not shaded
+// is read only when the next segment needs it, and after a leap the segment into sample i has no
+// carried f_b (nor g_b), so they are read again at sample i - 1.
 KL_INLINE kl_point kl_sample_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
                                    lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
     const float3 h = p->halfExtent.xyz;
@@ -369,19 +373,6 @@ KL_INLINE kl_point kl_sample_point(int3 n, const RaycastParams* p, lanef ox, lan
     const lanef uz = (posz + h.z) * p->invSpacing.z;
 #endif
     return kl_point_at(n, (posx + h.x) * p->invSpacing.x, (posy + h.y) * p->invSpacing.y, uz);
-}
-#endif
-
-#if defined(KL_PREINTEGRATED) && defined(KL_SKIP_EMPTY)
-// The grids' point at sample i - 1 of the ray o + t d (samples at t0 + (i + 0.5) step): after a
-// leap the segment into sample i has no carried f_b (nor g_b), so they are sampled again there.
-KL_INLINE kl_point kl_previous_point(int3 n, const RaycastParams* p, lanef ox, lanef oy, lanef oz,
-                                     lanef dx, lanef dy, lanef dz, lanef t0, lanei i, float step) {
-    const float3 h = p->halfExtent.xyz;
-    const lanef tb = t0 + (kl_convert_lanef(i - 1) + 0.5f) * step;
-    return kl_point_at(n, (ox + tb * dx + h.x) * p->invSpacing.x,
-                       (oy + tb * dy + h.y) * p->invSpacing.y,
-                       (oz + tb * dz + h.z) * p->invSpacing.z);
 }
 #endif
 
@@ -537,7 +528,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                                                                  mx) != 0);
             }
 #endif
-#ifdef KL_SPLIT_BOX
+#ifdef KL_SPLIT
             // The last sample is never leapt over: it takes on the tail to the box exit.
             const lanei lastSample =
                 kl_convert_lanei_sat(ceil((t1 - t0) / step - 0.5f) - 1.0f);
@@ -566,7 +557,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 // (tExit behind the eye) to INT_MAX, and i + 1 then back to INT_MIN, before
                 // the ray, for ever.
                 const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f) - 1.0f);
-#ifdef KL_SPLIT_BOX
+#ifdef KL_SPLIT
                 i = select(i, max(i, min(to, lastSample - 1)), leap);
 #else
                 i = select(i, max(i, to), leap);
@@ -611,7 +602,8 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
+                const kl_point atb =
+                    kl_sample_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i - 1, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
             }
             hasPrev = hasPrev | refetch;
@@ -626,14 +618,10 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #endif
             const kl_point atm = kl_point_at(n, (ox + tm * dx + h.x) * p.invSpacing.x,
                                              (oy + tm * dy + h.y) * p.invSpacing.y, mz);
-#ifdef KL_SPLIT_BOX
             // split-box: the ray's first segment is half 2 alone, from the box entry (the
             // midpoint of sample 0 is t0) to the sample; half 1 is empty (KL_HALF1 below).
             const lanei entry = work & !hasPrev & (i == 0);
             const lanei withMid = hasPrev | entry;
-#else
-            const lanei withMid = hasPrev;
-#endif
             const lanef fm = select(f, kl_ray_data(volume, n, &atm), withMid);
             fb = select(fm, fb, hasPrev);
             fPrev = select(fPrev, f, work);
@@ -655,31 +643,23 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #define KL_ENTRY(r0, r1, wr, wc, c)                                                                \
     mix(mix(kl_gather(segments, (r0) + (c)), kl_gather(segments, (r0) + 5 + (c)), wc),             \
         mix(kl_gather(segments, (r1) + (c)), kl_gather(segments, (r1) + 5 + (c)), wc), wr)
-#ifdef KL_SPLIT_BOX
 #define KL_HALF1(c) select(KL_ENTRY(h10, h11, wb, wm, c), (lanef)(0.0f), entry)
-#else
-#define KL_HALF1(c) KL_ENTRY(h10, h11, wb, wm, c)
-#endif
 #define KL_HALF2(c) KL_ENTRY(h20, h21, wm, we, c)
             const lanef alpha1 = KL_HALF1(3), alpha2 = KL_HALF2(3);
             const lanei flat = (fb == fm) & (fm == f);
-#ifdef KL_SPLIT_BOX
             // The last sample takes on the tail to the box exit (below).
             const lanef tail = t1 - t;
             const lanei last = tail <= step;
             const lanei shade =
                 work & (select((alpha1 > 0.0f) | (alpha2 > 0.0f), alphaTf > 0.0f, flat) | last);
 #else
-            const lanei shade =
-                work & select((alpha1 > 0.0f) | (alpha2 > 0.0f), alphaTf > 0.0f, flat);
-#endif
-#else
             // M24: f_b at the previous sample, carried, or sampled again after a leap.
             lanef fb = select(f, fPrev, havePrev);
 #ifdef KL_SKIP_EMPTY
             const lanei refetch = work & !havePrev & (i > 0);
             if (kl_any(refetch)) {
-                const kl_point atb = kl_previous_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i, step);
+                const kl_point atb =
+                    kl_sample_point(n, &p, ox, oy, oz, dx, dy, dz, t0, i - 1, step);
                 fb = select(fb, kl_ray_data(volume, n, &atb), refetch);
             }
             prevEmpty = select(prevEmpty, !occupied, work);
@@ -737,11 +717,9 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                     s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
                                 0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
                     alpha = -expm1(logT);
-#ifdef KL_SPLIT_BOX
                     // A constant first segment of split-box is its half 2 alone.
                     alpha = select(alpha, -expm1(-tauH), entry);
                     centroid = select(centroid, 0.5f * (1.0f + s1), entry);
-#endif
 #ifdef KL_CUE_O
                     // S of a constant segment: its halves' S weighed by their alpha.
                     const lanef aH = -expm1(-tauH);
@@ -759,12 +737,8 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 s2 = select(s2, as2 / a2, segment);
                 const lanef behind = 1.0f - alpha1; // half 2 seen through half 1
                 const lanef aSeg = alpha1 + behind * alpha2;
-#ifdef KL_SPLIT_BOX
                 // (a segment shaded for its tail alone is transparent itself)
                 const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment & (aSeg > 0.0f));
-#else
-                const lanef inv = 1.0f / select((lanef)(1.0f), aSeg, segment);
-#endif
                 alpha = select(alpha, aSeg, segment);
                 centroid = select(
                     centroid,
@@ -788,9 +762,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 const lanef shape1 = clamp(gb + (gm - gb) * s1 + p.shading.x, 0.0f, 1.0f);
                 const lanef shape2 = clamp(gm + (ge - gm) * s2 + p.shading.x, 0.0f, 1.0f);
                 lanef segS = mix(shape2, shape1, wH);
-#ifdef KL_SPLIT_BOX
                 segS = select(segS, shape2, entry);
-#endif
                 segS = select(segS, (lanef)(1.0f), segment);
 #else
                 const lanef shape1 = 1.0f, shape2 = 1.0f;
@@ -799,15 +771,12 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 lanef r1, g1, b1, r2, g2, b2;
                 kl_segment_rgb(segments, h10, h11, wb, wm, &r1, &g1, &b1);
                 kl_segment_rgb(segments, h20, h21, wm, we, &r2, &g2, &b2);
-#ifdef KL_SPLIT_BOX
                 r1 = select(r1, (lanef)(0.0f), entry);
                 g1 = select(g1, (lanef)(0.0f), entry);
                 b1 = select(b1, (lanef)(0.0f), entry);
-#endif
                 cr = select(cr, (r1 * shape1 + behind * r2 * shape2) * inv, segment);
                 cg = select(cg, (g1 * shape1 + behind * g2 * shape2) * inv, segment);
                 cb = select(cb, (b1 * shape1 + behind * b2 * shape2) * inv, segment);
-#ifdef KL_SPLIT_BOX
                 // The last sample: the tail from it to the box exit, constant at f and g at the
                 // tail's middle (the plain sample's alpha over the tail's length, centroid at
                 // the middle), seen through the segment.
@@ -853,7 +822,6 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                                       folds);
                     alpha = select(alpha, aAll, folds);
                 }
-#endif
 #undef KL_HALF2
 #undef KL_HALF1
 #undef KL_ENTRY
