@@ -66,6 +66,8 @@ public:
     /// The float copy now holds new values in layout `strides`; the stored copy is stale.
     void computed(glm::ivec3 strides);
     bool hasFloat() const { return float_() != nullptr; }
+    /// Releases the float copy (once a stored copy written without it is there: storeWritten).
+    void releaseFloat() { float_ = cl::Buffer(); }
     const cl::Buffer& floatBuffer() const;
 
     /// The 8-bit g encoding's window (Shape); set before storing 8-bit g.

@@ -258,9 +258,12 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                                     const cl::Buffer& transfer, glm::vec2 clear,
                                     const cl::Buffer& occupancy, glm::ivec3 bricks,
                                     const cl::Buffer& ring, const cl::Buffer& product,
-                                    const cl::Buffer& light, const SweepBoundary& boundary) {
+                                    const cl::Buffer& light, const SweepBoundary& boundary,
+                                    const SweepPack& pack) {
     LightParams p = plan.params;
     p.mix.s[2] = accumulate ? 1.0f : 0.0f;
+    p.mix.s[3] = pack.cells ? 1.0f : 0.0f;
+    const cl::Buffer& packed = pack.cells ? *pack.cells : light; // unwritten without packing
     p.bricks = {{bricks.x, bricks.y, bricks.z, kBrickEdge}};
     p.clear = {{clear.x, clear.y, 0.0f, 0.0f}};
     const glm::ivec3 n{p.dims.s[0], p.dims.s[1], p.dims.s[2]};
@@ -331,6 +334,8 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
     const bool direct = stride.s[plan.axisU] == 1;
     if (!direct && stride.s[plan.axisK] != 1)
         throw Error("light_sweep: the light layout has neither u nor k fastest");
+    if (pack.cells && (!direct || boundary.entry))
+        throw Error("light_sweep: packing to 8 bits needs u fastest and the light_entry slice");
     const int slots = direct ? 2 : kRingSlots;
     p.ring = {{0, 0, direct ? 1 : 0, plan.direction}};
     const int mu = p.slice.s[0], mv = p.slice.s[1];
@@ -367,7 +372,9 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
         withClErrors("light_entry arguments", [&] {
             entry_.setArg(0, ring);
             entry_.setArg(1, light);
-            entry_.setArg(2, p);
+            entry_.setArg(2, packed);
+            entry_.setArg(3, pack.inverse);
+            entry_.setArg(4, p);
         });
         ctx_.enqueue("light_entry", entry_, cells, local);
     }
@@ -408,7 +415,9 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
                 setTapArgs(step_);
                 step_.setArg(5, scratch_);
                 step_.setArg(6, light);
-                step_.setArg(7, p);
+                step_.setArg(7, packed);
+                step_.setArg(8, pack.inverse);
+                step_.setArg(9, p);
             });
             ctx_.enqueue("light_step", step_, cl::NDRange(strips), cl::NDRange(1));
             if (boundary.afterSlice)
@@ -425,7 +434,9 @@ void LightPropagationKernels::sweep(const SweepPlan& plan, bool accumulate,
             gather_.setArg(0, product);
             gather_.setArg(1, ring);
             gather_.setArg(2, light);
-            gather_.setArg(3, p);
+            gather_.setArg(3, packed);
+            gather_.setArg(4, pack.inverse);
+            gather_.setArg(5, p);
         });
         ctx_.enqueue("light_gather", gather_, cells, local);
         if (boundary.afterSlice)

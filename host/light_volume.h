@@ -81,6 +81,13 @@ struct SweepBoundary {
     std::function<void(int step, const cl::Buffer& ring, int slot)> afterSlice;
 };
 
+/// The 8-bit light written by the sweep itself (LightPropagationKernels::sweep): the uchar4
+/// per cell that storage.cl's light_pack_byte would make from the float light, in its layout.
+struct SweepPack {
+    const cl::Buffer* cells = nullptr; ///< m.x * m.y * m.z uchar4
+    cl_float4 inverse{};               ///< lightByteInverse() of the intensity
+};
+
 class LightPropagationKernels {
 public:
     /// lanes: cells per work-item (KL_LANES of kernels/light_sweep.cl): 1 on GPUs and with
@@ -114,6 +121,8 @@ public:
     /// kRingSlots*(m_u*m_v + kSlicePadding) float4; product: at least (m_u+2)*(m_v+2) +
     /// kSlicePadding float4. occupancy: one byte per brick (empty-space skipping), bricks its size.
     /// accumulate: add plan.weight times this sweep's light to `light` instead of overwriting it.
+    /// pack.cells: store the light (with accumulate, the sum) in 8 bits there instead of in
+    /// `light`; u must be the layout's fastest axis.
     /// slices: where the light grid is the data grid (scale 1) on buffers, the data the taps read
     /// slice by slice: the data buffer along y or z, its transpose() along x; null: the general
     /// sampling of `volume` (with lanes at another light scale: `volume`'s planes, along x through
@@ -122,7 +131,7 @@ public:
                const cl::Buffer* slices, const cl::Buffer& transfer, glm::vec2 clear,
                const cl::Buffer& occupancy, glm::ivec3 bricks, const cl::Buffer& ring,
                const cl::Buffer& product, const cl::Buffer& light,
-               const SweepBoundary& boundary = {});
+               const SweepBoundary& boundary = {}, const SweepPack& pack = {});
     /// The data buffer in the layout dataSliceStrides(fast) (`out`: the same number of values),
     /// fast 1 (y) or 2 (z): the taps of sweeps whose u is that axis read it at light scale 1.
     void transpose(const cl::Buffer& data, glm::ivec3 dims, const cl::Buffer& out, int fast);

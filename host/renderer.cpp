@@ -187,7 +187,7 @@ Renderer::LightKey Renderer::lightKeyOf(const RenderParams& params, bool rdrs10)
                     transferVersion_};
 }
 
-void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
+void Renderer::ensureLight(const RenderParams& params, bool rdrs10, bool storedByte) {
     const LightKey key = lightKeyOf(params, rdrs10);
     if (lightKey_ && *lightKey_ == key && light_.hasFloat())
         return;
@@ -230,35 +230,52 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10) {
     // itself for u = x, else a copy with u fastest (kernels/light_sweep.cl), one at a time, made
     // when a sweep first needs it and kept until another u needs the other one.
     const bool sliced = !ctx_->usesImages() && light_.dims() == dims_;
-    // Axis blending: the first sweep writes its share of L, the others add theirs.
+    // Axis blending: the first sweep writes its share of L, the others add theirs. For an 8-bit
+    // light whose float copy would go at once, the last sweep stores its sum in 8 bits itself (the
+    // bytes light_pack_byte would make), where it writes rows of the volume (u fastest).
+    const bool packs =
+        storedByte && !keepFloat_ && !ctx_->usesImages() && strides[plans.back().axisU] == 1;
     const ProgressStage stage("light sweep");
-    for (std::size_t i = 0; i < plans.size(); ++i) {
-        const cl::Buffer* slices = nullptr;
-        const int u = plans[i].axisU;
-        if (sliced && u == 0) {
-            slices = &data_->buffer();
-        } else if (sliced) {
-            if (!transposedBuffer_ || transposedAxis_ != u) {
-                transposedBuffer_.reset();
-                transposedBuffer_ = memory_.allocate(
-                    std::size_t(dims_.x) * dims_.y * dims_.z * data_->format().bytesPerVoxel(),
-                    std::string("the data volume's ") + "xyz"[u] + "-fastest copy (light scale 1)");
-                kernels->transpose(data_->buffer(), dims_, *transposedBuffer_, u);
-                transposedAxis_ = u;
+    auto sweepAll = [&](const cl::Buffer* packed) {
+        for (std::size_t i = 0; i < plans.size(); ++i) {
+            const cl::Buffer* slices = nullptr;
+            const int u = plans[i].axisU;
+            if (sliced && u == 0) {
+                slices = &data_->buffer();
+            } else if (sliced) {
+                if (!transposedBuffer_ || transposedAxis_ != u) {
+                    transposedBuffer_.reset();
+                    transposedBuffer_ = memory_.allocate(
+                        std::size_t(dims_.x) * dims_.y * dims_.z * data_->format().bytesPerVoxel(),
+                        std::string("the data volume's ") + "xyz"[u] +
+                            "-fastest copy (light scale 1)");
+                    kernels->transpose(data_->buffer(), dims_, *transposedBuffer_, u);
+                    transposedAxis_ = u;
+                }
+                slices = &*transposedBuffer_;
             }
-            slices = &*transposedBuffer_;
+            SweepPack pack;
+            if (packed && i + 1 == plans.size())
+                pack = {packed, lightByteInverse(key.intensity)};
+            kernels->sweep(plans[i], i > 0, volume, slices, transferBuffer_, clearEnds(table_),
+                           occupancyBuffer_, occupancy_.dims, ringBuffer_, productBuffer_,
+                           light_.floatBuffer(), {}, pack);
+            if (stage.reporting()) { // per swept axis: the sweep's slices are
+                                     // host/light_volume.cpp's
+                ctx_->finish();
+                stage.update(double(i + 1) / double(plans.size()));
+            }
         }
-        kernels->sweep(plans[i], i > 0, volume, slices, transferBuffer_, clearEnds(table_),
-                       occupancyBuffer_, occupancy_.dims, ringBuffer_, productBuffer_,
-                       light_.floatBuffer());
-        if (stage.reporting()) { // per swept axis: the sweep's slices are host/light_volume.cpp's
-            ctx_->finish();
-            stage.update(double(i + 1) / double(plans.size()));
-        }
-    }
-    lightKey_ = key;
+    };
     light_.setIntensity(key.intensity);
     light_.computed(strides);
+    if (packs) {
+        light_.storeWritten(Storage::Byte, [&](const cl::Buffer& out) { sweepAll(&out); });
+        light_.releaseFloat();
+    } else {
+        sweepAll(nullptr);
+    }
+    lightKey_ = key;
     if (!keepFloat_) // the scratch goes; storing releases the float light once packed
         ringBuffer_ = productBuffer_ = cl::Buffer(), transposedBuffer_.reset();
 }
@@ -280,7 +297,7 @@ Image Renderer::render(const RenderParams& params) {
         const bool current = lightKey_ && *lightKey_ == lightKeyOf(params, cues.rdrs10) &&
                              light_.isStored(params.lightStorage);
         if (!current) {
-            ensureLight(params, cues.rdrs10);
+            ensureLight(params, cues.rdrs10, params.lightStorage == Storage::Byte);
             light_.store(params.lightStorage, keepFloat_);
         }
     }
@@ -371,7 +388,7 @@ std::vector<glm::vec3> Renderer::lightVolume(const RenderParams& params) {
 }
 
 std::vector<glm::vec3> Renderer::storedLightVolume(const RenderParams& params) {
-    ensureLight(params, cuesOf(params.mode).rdrs10);
+    ensureLight(params, cuesOf(params.mode).rdrs10, params.lightStorage == Storage::Byte);
     light_.store(params.lightStorage, keepFloat_);
     return rgbCells(light_.readStored());
 }

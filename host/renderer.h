@@ -118,7 +118,9 @@ private:
     LightKey lightKeyOf(const RenderParams& params, bool rdrs10) const;
     void computeShape();
     void ensureShape(Storage storage);
-    void ensureLight(const RenderParams& params, bool rdrs10);
+    /// The float light for params, or with storedByte (and the float copy not kept, on buffers)
+    /// the 8-bit stored light written by the last sweep itself, the float copy released.
+    void ensureLight(const RenderParams& params, bool rdrs10, bool storedByte = false);
 
     std::shared_ptr<ClContext> ctx_;
     DeviceAllocator memory_;

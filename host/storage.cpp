@@ -115,6 +115,13 @@ static int lightPackCells(const ClContext& ctx, Storage storage) {
     return storage == Storage::Byte && !ctx.info().isGpu ? 16 : 1;
 }
 
+cl_float4 lightByteInverse(glm::dvec3 intensity) {
+    cl_float4 inverse{{0.0f, 0.0f, 0.0f, 0.0f}};
+    for (int c = 0; c < 3; ++c)
+        inverse.s[c] = intensity[c] > 0 ? float(255.0 / intensity[c]) : 0.0f;
+    return inverse;
+}
+
 LightPackKernel::LightPackKernel(ClContext& ctx, Storage storage)
     : ctx_(ctx), storage_(storage),
       kernel_(
@@ -128,12 +135,8 @@ void LightPackKernel::operator()(const cl::Buffer& light, const cl::Buffer& out,
         kernel_.setArg(0, light);
         kernel_.setArg(1, out);
         kernel_.setArg(2, cl_ulong(count));
-        if (storage_ == Storage::Byte) {
-            cl_float4 inverse{{0.0f, 0.0f, 0.0f, 0.0f}};
-            for (int c = 0; c < 3; ++c)
-                inverse.s[c] = intensity[c] > 0 ? float(255.0 / intensity[c]) : 0.0f;
-            kernel_.setArg(3, inverse);
-        }
+        if (storage_ == Storage::Byte)
+            kernel_.setArg(3, lightByteInverse(intensity));
     });
     const std::size_t cells = std::size_t(lightPackCells(ctx_, storage_));
     const std::size_t items = (count + cells - 1) / cells;

@@ -37,6 +37,10 @@ private:
     cl::Kernel kernel_;
 };
 
+/// light_pack_byte's factor per channel: rgb 255 / I_c (0 where I_c = 0), w 0 (8-bit light stores
+/// L_c / I_c).
+cl_float4 lightByteInverse(glm::dvec3 intensity);
+
 /// light_pack_half / light_pack_byte: count float4 cells into count half4 or uchar4.
 class LightPackKernel {
 public:

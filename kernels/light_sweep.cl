@@ -99,44 +99,70 @@ KL_INLINE kl_quads kl_interleave(lanef r, lanef g, lanef b) {
 }
 #endif
 
-// This sweep's share of L at KL_LANES consecutive cells of the volume from dst on (lanes in
+// Where the sweep packs (p.mix.w = 1: the last sweep of a light stored in 8 bits), the light of
+// cell i goes to packed[i] as storage.cl's light_pack_byte would write it from light[i],
+// convert_uchar4_sat_rte(L * inverse) of the same float4 L, and light[i] is not written.
+typedef struct {
+    __global uchar4* cells;
+    float4 inverse; // rgb: 255 / I_c (0 where I_c = 0), w: 0
+} kl_pack;
+
+#if KL_LANES == 16 || KL_LANES == 8
+typedef KL_CAT(uchar, KL_LANES) __attribute__((aligned(1))) kl_unaligned_bytes;
+#endif
+
+// This sweep's share of L at KL_LANES consecutive cells of the volume from cell i on (lanes in
 // memory order): (r, g, b) times the weight, added to what is there (p.mix.z) or written with w
-// = 1, as kl_store_light does per cell. The first count lanes only.
-KL_INLINE void kl_store_run(__global float4* dst, const LightParams* p, lanef r, lanef g,
-                            lanef bl, int count) {
+// = 1, as kl_store_light does per cell; packed to 8 bits with p.mix.w. The first count lanes
+// only.
+KL_INLINE void kl_store_run(__global float4* light, size_t i, const kl_pack* pack,
+                            const LightParams* p, lanef r, lanef g, lanef bl, int count) {
     const float w = p->mix.y;
-    const bool add = p->mix.z != 0.0f;
+    const bool add = p->mix.z != 0.0f, packs = p->mix.w != 0.0f;
+    __global float4* dst = light + i;
 #if KL_LANES == 16 || KL_LANES == 8
     if (count == KL_LANES) {
         const kl_quads q = kl_interleave(w * r, w * g, w * bl);
         __global float* out = (__global float*)dst;
 #if KL_LANES == 16
         const lanef one = (lanef)(0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1);
+        const lanef inverse = (lanef)(pack->inverse, pack->inverse, pack->inverse, pack->inverse);
 #else
         const lanef one = (lanef)(0, 0, 0, 1, 0, 0, 0, 1);
+        const lanef inverse = (lanef)(pack->inverse, pack->inverse);
 #endif
-        for (int i = 0; i < 4; ++i) {
-            __global float* o = out + i * KL_LANES;
-            if (add)
-                kl_vstore(kl_vload(o) + q.v[i], o);
+        for (int c = 0; c < 4; ++c) {
+            __global float* o = out + c * KL_LANES;
+            if (packs) // KL_LANES / 4 cells of 4 bytes
+                *(__global kl_unaligned_bytes*)(pack->cells + i + c * (KL_LANES / 4)) =
+                    KL_CAT(KL_CAT(convert_uchar, KL_LANES), _sat_rte)(
+                        (add ? kl_vload(o) + q.v[c] : q.v[c] + one) * inverse);
+            else if (add)
+                kl_vstore(kl_vload(o) + q.v[c], o);
             else if (((size_t)o & (sizeof(lanef) - 1)) == 0) // aligned: past the caches
-                __builtin_nontemporal_store(q.v[i] + one, (__global lanef*)o);
+                __builtin_nontemporal_store(q.v[c] + one, (__global lanef*)o);
             else
-                kl_vstore(q.v[i] + one, o);
+                kl_vstore(q.v[c] + one, o);
         }
         return;
     }
 #endif
     for (int j = 0; j < KL_LANES && j < count; ++j) {
         const float3 share = w * (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j));
-        dst[j] = (float4)(add ? dst[j].xyz + share : share, 1.0f);
+        const float4 l = (float4)(add ? dst[j].xyz + share : share, 1.0f);
+        if (packs)
+            pack->cells[i + j] = convert_uchar4_sat_rte(l * pack->inverse);
+        else
+            dst[j] = l;
     }
 }
 
 // This sweep's share of L at cells a0 .. a0 + count - 1 of row b in slice k. Where u is the
 // layout's fastest axis the cells are consecutive float4 of the volume, written as whole vectors.
-KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p, int a0, int b,
-                                    int k, lanef r, lanef g, lanef bl, int count) {
+// Packing (p.mix.w) needs u to be the fastest axis.
+KL_INLINE void kl_store_light_lanes(__global float4* light, const kl_pack* pack,
+                                    const LightParams* p, int a0, int b, int k, lanef r, lanef g,
+                                    lanef bl, int count) {
     const int4 u = p->axisU * p->lightStride;
     if (u.x + u.y + u.z != 1) {
         for (int j = 0; j < KL_LANES && j < count; ++j)
@@ -144,11 +170,12 @@ KL_INLINE void kl_store_light_lanes(__global float4* light, const LightParams* p
                            (float3)(kl_lane(r, j), kl_lane(g, j), kl_lane(bl, j)));
         return;
     }
-    kl_store_run(light + kl_light_index(p, a0, b, k), p, r, g, bl, count);
+    kl_store_run(light, kl_light_index(p, a0, b, k), pack, p, r, g, bl, count);
 }
 
 // Entry slice (M12): I in every cell, d = 1.
-__kernel void light_entry(__global float* ring, __global float4* light, LightParams p) {
+__kernel void light_entry(__global float* ring, __global float4* light, __global uchar4* packed,
+                          float4 inverse, LightParams p) {
     const int a0 = get_global_id(0) * KL_LANES, b = get_global_id(1);
     if (a0 >= p.slice.x || b >= p.slice.y)
         return;
@@ -158,8 +185,9 @@ __kernel void light_entry(__global float* ring, __global float4* light, LightPar
     kl_store_lanes((lanef)(p.intensity.y), ring + kl_plane(&p, p.ring.y, 1) + cell, count);
     kl_store_lanes((lanef)(p.intensity.z), ring + kl_plane(&p, p.ring.y, 2) + cell, count);
     kl_store_lanes((lanef)(1.0f), ring + kl_plane(&p, p.ring.y, 3) + cell, count);
+    const kl_pack pack = {packed, inverse};
     if (p.ring.z != 0)
-        kl_store_light_lanes(light, &p, a0, b, p.slice.z, (lanef)(p.intensity.x),
+        kl_store_light_lanes(light, &pack, &p, a0, b, p.slice.z, (lanef)(p.intensity.x),
                              (lanef)(p.intensity.y), (lanef)(p.intensity.z), count);
 }
 
@@ -255,6 +283,27 @@ KL_INLINE int kl_axis_of(int4 v) { return v.y + 2 * v.z; }
 KL_INLINE int kl_pick_i(int4 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
 KL_INLINE float kl_pick_f(float4 v, int i) { return i == 0 ? v.x : (i == 1 ? v.y : v.z); }
 
+#if KL_LANES == 16
+typedef KL_CAT(KL_DATA_T, 16) kl_data16;
+typedef kl_data16 __attribute__((aligned(sizeof(KL_DATA_T)))) kl_unaligned_data16;
+#ifdef KL_DATA_TYPED
+#define kl_normalize16(v)                                                                          \
+    clamp(fma(kl_convert_lanef(v), (lanef)(KL_DATA_SCALE), (lanef)(KL_DATA_OFFSET)), 0.0f, 1.0f)
+#else
+#define kl_normalize16(v) (v)
+#endif
+// f at the 32 consecutive voxels from a, through two vector loads: d[0] lane j = f(a[2j]),
+// d[1] lane j = f(a[2j + 1]) (kl_data's values, as kl_gather_data reads them one by one).
+KL_INLINE void kl_pairs_data(KL_DATA_BUFFER a, lanef d[2]) {
+    const kl_data16 lo = *(__global const kl_unaligned_data16*)a;
+    const kl_data16 hi = *(__global const kl_unaligned_data16*)(a + 16);
+    d[0] = kl_normalize16(__builtin_shufflevector(lo, hi, 0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20,
+                                                  22, 24, 26, 28, 30));
+    d[1] = kl_normalize16(__builtin_shufflevector(lo, hi, 1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21,
+                                                  23, 25, 27, 29, 31));
+}
+#endif
+
 // The data at the tap points of a light scale other than 1 on buffers (p.view.w = 2): the general
 // path's trilinear rule (lanes.clh's kl_corners_lanes and kl_blend_data: the same coordinates,
 // clamps, weights and mixing order, x then y then z) with the corners read from two planes of
@@ -291,17 +340,34 @@ KL_INLINE lanef kl_scaled_sample(KL_DATA_BUFFER slices, const LightParams* p, la
     KL_DATA_BUFFER r01 = p0 + (size_t)v1 * row;
     KL_DATA_BUFFER r10 = p1 + (size_t)v0 * row;
     KL_DATA_BUFFER r11 = p1 + (size_t)v1 * row;
+    // The corners along u of each row: d0 at u0, d1 at u1.
+    lanef d00[2], d01[2], d10[2], d11[2];
+#if KL_LANES == 16
+    const int base = kl_lane_i(u0, 0);
+    if (kl_all(u0 == base + 2 * KL_IOTA)) { // light scale 1/2: one run of 32 voxels per row
+        kl_pairs_data(r00 + base, d00);
+        kl_pairs_data(r01 + base, d01);
+        kl_pairs_data(r10 + base, d10);
+        kl_pairs_data(r11 + base, d11);
+    } else
+#endif
+    {
+        d00[0] = kl_gather_data(r00, u0), d00[1] = kl_gather_data(r00, u1);
+        d01[0] = kl_gather_data(r01, u0), d01[1] = kl_gather_data(r01, u1);
+        d10[0] = kl_gather_data(r10, u0), d10[1] = kl_gather_data(r10, u1);
+        d11[0] = kl_gather_data(r11, u0), d11[1] = kl_gather_data(r11, u1);
+    }
     if (ik == 0) { // x = k, y = u, z = v
-        const lanef c00 = mix(kl_gather_data(r00, u0), kl_gather_data(r10, u0), wk);
-        const lanef c10 = mix(kl_gather_data(r00, u1), kl_gather_data(r10, u1), wk);
-        const lanef c01 = mix(kl_gather_data(r01, u0), kl_gather_data(r11, u0), wk);
-        const lanef c11 = mix(kl_gather_data(r01, u1), kl_gather_data(r11, u1), wk);
+        const lanef c00 = mix(d00[0], d10[0], wk);
+        const lanef c10 = mix(d00[1], d10[1], wk);
+        const lanef c01 = mix(d01[0], d11[0], wk);
+        const lanef c11 = mix(d01[1], d11[1], wk);
         return mix(mix(c00, c10, wu), mix(c01, c11, wu), wv);
     }
-    const lanef a00 = mix(kl_gather_data(r00, u0), kl_gather_data(r00, u1), wu); // x = u first
-    const lanef a01 = mix(kl_gather_data(r01, u0), kl_gather_data(r01, u1), wu);
-    const lanef a10 = mix(kl_gather_data(r10, u0), kl_gather_data(r10, u1), wu);
-    const lanef a11 = mix(kl_gather_data(r11, u0), kl_gather_data(r11, u1), wu);
+    const lanef a00 = mix(d00[0], d00[1], wu); // x = u first
+    const lanef a01 = mix(d01[0], d01[1], wu);
+    const lanef a10 = mix(d10[0], d10[1], wu);
+    const lanef a11 = mix(d11[0], d11[1], wu);
     if (ik == 1) // y = k, z = v
         return mix(mix(a00, a10, wk), mix(a01, a11, wk), wv);
     return mix(mix(a00, a01, wv), mix(a10, a11, wv), wk); // z = k, y = v
@@ -428,7 +494,7 @@ __kernel void light_transmit(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
 // stored into the next slice `next` (planar, `ns` apart) and, with p.ring.z, the volume.
 KL_INLINE void kl_gather_store(__global const float* const rows[3], size_t ps, int a0, int b,
                                __global float* next, size_t ns, __global float4* light,
-                               const LightParams* p) {
+                               const kl_pack* pack, const LightParams* p) {
     lanef s[3];
     for (int c = 0; c < 3; ++c) {
         lanef sum = (lanef)(0.0f);
@@ -458,12 +524,13 @@ KL_INLINE void kl_gather_store(__global const float* const rows[3], size_t ps, i
 #else
     const lanef lr = s[0], lg = s[1], lb = s[2];
 #endif
-    kl_store_light_lanes(light, p, a0, b, p->slice.z, lr, lg, lb, count);
+    kl_store_light_lanes(light, pack, p, a0, b, p->slice.z, lr, lg, lb, count);
 }
 
 // light_gather for cells a0 .. a0 + KL_LANES - 1 of row b: the 3x3 weighted sum of the products.
 __kernel void light_gather(__global const float* product, __global float* ring,
-                           __global float4* light, LightParams p) {
+                           __global float4* light, __global uchar4* packed, float4 inverse,
+                           LightParams p) {
     const int a0 = get_global_id(0) * KL_LANES, b = get_global_id(1);
     const int mu = p.slice.x, ew = mu + 2;
     if (a0 >= mu || b >= p.slice.y)
@@ -471,9 +538,10 @@ __kernel void light_gather(__global const float* product, __global float* ring,
     __global const float* const rows[3] = {product + (size_t)b * (size_t)ew,
                                            product + (size_t)(b + 1) * (size_t)ew,
                                            product + (size_t)(b + 2) * (size_t)ew};
+    const kl_pack pack = {packed, inverse};
     kl_gather_store(rows, kl_product_stride(&p), a0, b,
                     ring + kl_plane(&p, p.ring.y, 0) + (size_t)b * (size_t)mu,
-                    kl_plane_stride(&p), light, &p);
+                    kl_plane_stride(&p), light, &pack, &p);
 }
 
 // Both steps of a slice in one enqueue (CPU devices): work-item s takes rows s * R .. s * R + R - 1
@@ -485,7 +553,7 @@ __kernel void light_gather(__global const float* product, __global float* ring,
 __kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
                          __global const float* transfer, __global const uchar* occupancy,
                          __global float* ring, __global float* scratch, __global float4* light,
-                         LightParams p) {
+                         __global uchar4* packed, float4 inverse, LightParams p) {
     const int strip = get_global_id(0), rowsPer = p.view.z;
     const int mu = p.slice.x, mv = p.slice.y, ew = mu + 2;
     const int b0 = strip * rowsPer, b1 = min(b0 + rowsPer, mv);
@@ -495,6 +563,7 @@ __kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
     __global float* mine = scratch + (size_t)strip * 3 * KL_CHANNELS * ps;
     __global float* next = ring + kl_plane(&p, p.ring.y, 0);
     const size_t ns = kl_plane_stride(&p);
+    const kl_pack pack = {packed, inverse};
     // Product row eb (extended) into scratch row eb % 3.
     for (int eb = b0; eb < b1 + 2; ++eb) {
         __global float* row = mine + (size_t)(eb % 3) * KL_CHANNELS * ps;
@@ -512,7 +581,8 @@ __kernel void light_step(KL_DATA_GRID volume, KL_DATA_BUFFER slices,
                                                mine + (size_t)((b + 1) % 3) * KL_CHANNELS * ps,
                                                mine + (size_t)((b + 2) % 3) * KL_CHANNELS * ps};
         for (int a0 = 0; a0 < mu; a0 += KL_LANES)
-            kl_gather_store(rows, ps, a0, b, next + (size_t)b * (size_t)mu, ns, light, &p);
+            kl_gather_store(rows, ps, a0, b, next + (size_t)b * (size_t)mu, ns, light, &pack,
+                            &p);
     }
 }
 
@@ -571,6 +641,7 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
     // reads each slot's 16 cells as one vector and transposes the 16 x 16 block in registers
     // (kl_ring_columns); a partial chunk gathers across the slots cell by cell.
     if (p.ring.y == KL_LANES) {
+        const kl_pack none = {0, (float4)(0.0f)}; // the flush never packs (p.mix.w = 0)
         const bool down = p.ring.w < 0;
         const uint16 reverse = (uint16)(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
         const int x0 = down ? p.slice.z - (KL_LANES - 1) : p.slice.z;
@@ -594,8 +665,8 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
                     g[j] = shuffle(g[j], reverse);
                     bl[j] = shuffle(bl[j], reverse);
                 }
-                kl_store_run(light + kl_light_index(&p, a0 + j, b, x0), &p, r[j], g[j], bl[j],
-                             KL_LANES);
+                kl_store_run(light, kl_light_index(&p, a0 + j, b, x0), &none, &p, r[j], g[j],
+                             bl[j], KL_LANES);
             }
             return;
         }
@@ -615,7 +686,7 @@ __kernel void light_flush(__global const float* ring, __global float4* light, Li
                 g = shuffle(g, reverse);
                 bl = shuffle(bl, reverse);
             }
-            kl_store_run(light + kl_light_index(&p, a0 + j, b, x0), &p, r, g, bl, KL_LANES);
+            kl_store_run(light, kl_light_index(&p, a0 + j, b, x0), &none, &p, r, g, bl, KL_LANES);
         }
         return;
     }
@@ -664,10 +735,6 @@ __kernel void light_transpose(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4
 // registers (16 vector loads, KL_TRANSPOSE16, 16 vector stores); what is left of a run or of
 // the chunk's planes is copied value by value.
 #define KL_TRANSPOSE_ROWS 64
-#if KL_LANES == 16
-typedef KL_CAT(KL_DATA_T, 16) kl_data16;
-typedef kl_data16 __attribute__((aligned(sizeof(KL_DATA_T)))) kl_unaligned_data16;
-#endif
 __kernel void light_transpose_planes(KL_DATA_BUFFER data, __global KL_DATA_T* out, int4 dims,
                                      int x0) {
     const int y0 = get_global_id(0) * KL_TRANSPOSE_ROWS, z = get_global_id(1);
