@@ -432,3 +432,43 @@ TEST_CASE("the lane sweep's 16 x 16 register transposes equal the one-cell sweep
             }
     CHECK(compared == 8);
 }
+
+TEST_CASE("the 8-bit light the last sweep stores equals the packed float light", "[light]") {
+    // Where the float light is released once stored (setKeepFloatCopies(false)), an 8-bit light
+    // is written by its last sweep itself: the sum of the sweeps rounded by light_pack_byte's rule,
+    // no float copy packed. The same bytes and images as the float light packed afterwards, for
+    // blends of three and two sweeps (the last one adding) and single sweeps (writing), scales 1
+    // and 1/2 (26 cells along x at 1/2: a lane block and a partial one per row), GI+L+O and RDRS10.
+    const Volume v = test::blobVolume({52, 30, 22}, {1, 0.9, 1.2}, 5);
+    const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
+    Renderer direct(test::testContext(), v, tf), packed(test::testContext(), v, tf);
+    direct.setKeepFloatCopies(false);
+    const bool images = direct.context().usesImages();
+    int compared = 0;
+    for (Mode mode : {Mode::GI_L_O, Mode::RDRS10})
+        for (double scale : {1.0, 0.5})
+            for (glm::dvec3 dir : {glm::dvec3(-1, -1, -1), glm::dvec3(0.9, -1, 0.1),
+                                   glm::dvec3(0.2, 1, -0.3), glm::dvec3(-1, 0.2, 0.1)}) {
+                RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                p.light.axisBlend = true;
+                p.lightStorage = Storage::Byte;
+                p.keyLight.intensity = {1.0, 0.8, 1.3};
+                p.width = p.height = 24;
+                const std::uint64_t packs = direct.context().enqueues("light_pack_byte");
+                const auto La = direct.storedLightVolume(p);
+                if (!images) // images pack as before (the renderers may share one context)
+                    CHECK(direct.context().enqueues("light_pack_byte") == packs);
+                const auto Lb = packed.storedLightVolume(p);
+                INFO(modeName(mode) << " scale " << scale << " direction " << dir.x << "," << dir.y
+                                    << "," << dir.z);
+                REQUIRE(La.size() == Lb.size());
+                std::size_t differ = 0;
+                for (std::size_t i = 0; i < La.size(); ++i)
+                    differ += La[i] != Lb[i];
+                CHECK(differ == 0);
+                const Image ia = direct.render(p), ib = packed.render(p);
+                CHECK(ia.rgb == ib.rgb);
+                ++compared;
+            }
+    CHECK(compared == 16);
+}
