@@ -190,7 +190,7 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
 
     // The light volume, in the Renderer's order: the sweep's float volume and scratch, then the
     // stored copy; the float copy and the scratch go once packed unless they are kept.
-    std::uint64_t sweep = 0, lightFloat = 0, lightStored = 0;
+    std::uint64_t sweep = 0, ringWriting = 0, lightFloat = 0, lightStored = 0;
     if (d.lightVolume) {
         const glm::ivec3 m = lightGridDims(d.dims, choice.lightScale);
         const std::uint64_t cells = std::uint64_t(m.x) * m.y * m.z;
@@ -201,6 +201,8 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
                      (LightPropagationKernels::kRingSlots + 1) *
                          std::uint64_t(LightPropagationKernels::slotBytes(m)),
                      choice.keepFloat);
+        // The sweep that writes an 8-bit light itself keeps two ring slots and the product slice.
+        ringWriting = 3 * std::uint64_t(LightPropagationKernels::slotBytes(m));
         if (!d.images && m == d.dims) // scale 1 on buffers: sweeps with u = y or z read a copy
             sweep += add(sliceCopyName(d.sliceCopies), n * db, choice.keepFloat);
         else if (!d.images && d.lanes) // other scales: a chunk of planes along x, per sweep
@@ -236,10 +238,13 @@ MemoryPlan planMemory(const MemoryDemand& d, const StorageChoice& choice) {
     if (choice.keepFloat) {
         plan.peak = base + sweep + lightFloat + lightStored + shapeFloat + shapeStored;
     } else {
-        // Sweep, then pack the light (scratch gone), then filter and pack g (float light gone
-        // where a packed copy is sampled).
+        // Sweep, then pack the light (scratch gone; an 8-bit light on buffers is written by the
+        // last sweep itself, beside two ring slots: Renderer::ensureLight), then filter and pack g
+        // (float light gone where a packed copy is sampled).
+        const bool sweptStored = choice.light == Storage::Byte && !d.images;
         const std::uint64_t lightHeld = lightStored ? lightStored : lightFloat;
-        plan.peak = std::max({base + sweep + lightFloat, base + lightFloat + lightStored,
+        plan.peak = std::max({base + sweep + lightFloat,
+                              base + (sweptStored ? ringWriting : 0) + lightFloat + lightStored,
                               base + lightHeld + shapeFloat + shapeStored});
     }
     return plan;

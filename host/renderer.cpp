@@ -232,9 +232,10 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10, bool storedB
     const bool sliced = !ctx_->usesImages() && light_.dims() == dims_;
     // Axis blending: the first sweep writes its share of L, the others add theirs. For an 8-bit
     // light whose float copy would go at once, the last sweep stores its sum in 8 bits itself (the
-    // bytes light_pack_byte would make), where it writes rows of the volume (u fastest).
-    const bool packs =
-        storedByte && !keepFloat_ && !ctx_->usesImages() && strides[plans.back().axisU] == 1;
+    // bytes light_pack_byte would make) where it writes rows of the volume along x and reads the
+    // data itself (not along x: no data copy or chunk of planes beside the two lights).
+    const bool packs = storedByte && !keepFloat_ && !ctx_->usesImages() &&
+                       plans.back().axisU == 0 && plans.back().axisK != 0 && strides.x == 1;
     const ProgressStage stage("light sweep");
     auto sweepAll = [&](const cl::Buffer* packed) {
         for (std::size_t i = 0; i < plans.size(); ++i) {
@@ -255,8 +256,15 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10, bool storedB
                 slices = &*transposedBuffer_;
             }
             SweepPack pack;
-            if (packed && i + 1 == plans.size())
+            if (packed && i + 1 == plans.size()) {
                 pack = {packed, lightByteInverse(key.intensity)};
+                // Beside the float and the 8-bit light, a ring of the two slots that a sweep
+                // writing rows uses (the 16-slot ring of a sweep along x goes, and the data copy).
+                ringBuffer_ = cl::Buffer();
+                transposedBuffer_.reset();
+                ringBuffer_ = memory_.allocate(
+                    2 * LightPropagationKernels::slotBytes(light_.dims()), "the light slice ring");
+            }
             kernels->sweep(plans[i], i > 0, volume, slices, transferBuffer_, clearEnds(table_),
                            occupancyBuffer_, occupancy_.dims, ringBuffer_, productBuffer_,
                            light_.floatBuffer(), {}, pack);

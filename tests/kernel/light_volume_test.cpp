@@ -435,16 +435,19 @@ TEST_CASE("the lane sweep's 16 x 16 register transposes equal the one-cell sweep
 
 TEST_CASE("the 8-bit light the last sweep stores equals the packed float light", "[light]") {
     // Where the float light is released once stored (setKeepFloatCopies(false)), an 8-bit light
-    // is written by its last sweep itself: the sum of the sweeps rounded by light_pack_byte's rule,
-    // no float copy packed. The same bytes and images as the float light packed afterwards, for
-    // blends of three and two sweeps (the last one adding) and single sweeps (writing), scales 1
-    // and 1/2 (26 cells along x at 1/2: a lane block and a partial one per row), GI+L+O and RDRS10.
-    const Volume v = test::blobVolume({52, 30, 22}, {1, 0.9, 1.2}, 5);
+    // is written by its last sweep itself where that sweep's rows run along x and it is not along
+    // x: the sum of the sweeps rounded by light_pack_byte's rule, no float copy packed. The same
+    // bytes and images as the float light packed afterwards, for blends of three and two sweeps
+    // (the last one adding) and single sweeps (writing), scales 1 and 1/2 (26 cells along x at
+    // 1/2: a lane block and a partial one per row), GI+L+O and RDRS10; where the last sweep is
+    // along x, or along y with rows along z (the blend of x and y at scale 1), the float light is
+    // packed as before.
+    const Volume v = test::blobVolume({52, 30, 22}, {1, 0.9, 1.1}, 5);
     const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
     Renderer direct(test::testContext(), v, tf), packed(test::testContext(), v, tf);
     direct.setKeepFloatCopies(false);
     const bool images = direct.context().usesImages();
-    int compared = 0;
+    int compared = 0, written = 0;
     for (Mode mode : {Mode::GI_L_O, Mode::RDRS10})
         for (double scale : {1.0, 0.5})
             for (glm::dvec3 dir : {glm::dvec3(-1, -1, -1), glm::dvec3(0.9, -1, 0.1),
@@ -454,13 +457,18 @@ TEST_CASE("the 8-bit light the last sweep stores equals the packed float light",
                 p.lightStorage = Storage::Byte;
                 p.keyLight.intensity = {1.0, 0.8, 1.3};
                 p.width = p.height = 24;
-                const std::uint64_t packs = direct.context().enqueues("light_pack_byte");
-                const auto La = direct.storedLightVolume(p);
-                if (!images) // images pack as before (the renderers may share one context)
-                    CHECK(direct.context().enqueues("light_pack_byte") == packs);
-                const auto Lb = packed.storedLightVolume(p);
                 INFO(modeName(mode) << " scale " << scale << " direction " << dir.x << "," << dir.y
                                     << "," << dir.z);
+                const std::uint64_t packs = direct.context().enqueues("light_pack_byte");
+                const auto La = direct.storedLightVolume(p);
+                // (the renderers may share one context)
+                const bool wrote = direct.context().enqueues("light_pack_byte") == packs;
+                written += wrote;
+                if (dir.x == -1 && dir.y == -1) { // the three-sweep blend
+                    CHECK(planSweeps(v.dims, v.spacing, {dir}, p.light, 16).size() == 3);
+                    CHECK(wrote != images);
+                }
+                const auto Lb = packed.storedLightVolume(p);
                 REQUIRE(La.size() == Lb.size());
                 std::size_t differ = 0;
                 for (std::size_t i = 0; i < La.size(); ++i)
@@ -471,4 +479,5 @@ TEST_CASE("the 8-bit light the last sweep stores equals the packed float light",
                 ++compared;
             }
     CHECK(compared == 16);
+    CHECK(written == (images ? 0 : 10)); // images pack as before
 }
