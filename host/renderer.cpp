@@ -268,8 +268,8 @@ void Renderer::ensureLight(const RenderParams& params, bool rdrs10, bool storedB
             kernels->sweep(plans[i], i > 0, volume, slices, transferBuffer_, clearEnds(table_),
                            occupancyBuffer_, occupancy_.dims, ringBuffer_, productBuffer_,
                            light_.floatBuffer(), {}, pack);
-            if (stage.reporting()) { // per swept axis: the sweep's slices are
-                                     // host/light_volume.cpp's
+            // Progress per swept axis: the sweep's slices are host/light_volume.cpp's.
+            if (stage.reporting()) {
                 ctx_->finish();
                 stage.update(double(i + 1) / double(plans.size()));
             }

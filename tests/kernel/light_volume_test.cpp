@@ -441,43 +441,49 @@ TEST_CASE("the 8-bit light the last sweep stores equals the packed float light",
     // (the last one adding) and single sweeps (writing), scales 1 and 1/2 (26 cells along x at
     // 1/2: a lane block and a partial one per row), GI+L+O and RDRS10; where the last sweep is
     // along x, or along y with rows along z (the blend of x and y at scale 1), the float light is
-    // packed as before.
+    // packed as before. The lane sweep (light_step) and the one-cell sweep (light_gather) alike.
     const Volume v = test::blobVolume({52, 30, 22}, {1, 0.9, 1.1}, 5);
     const TransferFunction tf = rampTf({1, 0.8, 0.6}, {0.4, 0.6, 1}, 0.0, 0.8);
-    Renderer direct(test::testContext(), v, tf), packed(test::testContext(), v, tf);
-    direct.setKeepFloatCopies(false);
-    const bool images = direct.context().usesImages();
     int compared = 0, written = 0;
-    for (Mode mode : {Mode::GI_L_O, Mode::RDRS10})
-        for (double scale : {1.0, 0.5})
-            for (glm::dvec3 dir : {glm::dvec3(-1, -1, -1), glm::dvec3(0.9, -1, 0.1),
-                                   glm::dvec3(0.2, 1, -0.3), glm::dvec3(-1, 0.2, 0.1)}) {
-                RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
-                p.light.axisBlend = true;
-                p.lightStorage = Storage::Byte;
-                p.keyLight.intensity = {1.0, 0.8, 1.3};
-                p.width = p.height = 24;
-                INFO(modeName(mode) << " scale " << scale << " direction " << dir.x << "," << dir.y
-                                    << "," << dir.z);
-                const std::uint64_t packs = direct.context().enqueues("light_pack_byte");
-                const auto La = direct.storedLightVolume(p);
-                // (the renderers may share one context)
-                const bool wrote = direct.context().enqueues("light_pack_byte") == packs;
-                written += wrote;
-                if (dir.x == -1 && dir.y == -1) { // the three-sweep blend
-                    CHECK(planSweeps(v.dims, v.spacing, {dir}, p.light, 16).size() == 3);
-                    CHECK(wrote != images);
+    bool images = false;
+    for (bool lanes : {true, false}) {
+        Renderer direct(test::testContext(), v, tf), packed(test::testContext(), v, tf);
+        direct.setKeepFloatCopies(false);
+        if (!lanes)
+            direct.setLaneSweep(false), packed.setLaneSweep(false);
+        images = direct.context().usesImages();
+        for (Mode mode : {Mode::GI_L_O, Mode::RDRS10})
+            for (double scale : {1.0, 0.5})
+                for (glm::dvec3 dir : {glm::dvec3(-1, -1, -1), glm::dvec3(0.9, -1, 0.1),
+                                       glm::dvec3(0.2, 1, -0.3), glm::dvec3(-1, 0.2, 0.1)}) {
+                    RenderParams p = lightParams(dir, scale, 1.0, 0.5, mode);
+                    p.light.axisBlend = true;
+                    p.lightStorage = Storage::Byte;
+                    p.keyLight.intensity = {1.0, 0.8, 1.3};
+                    p.width = p.height = 24;
+                    INFO(modeName(mode)
+                         << " scale " << scale << " direction " << dir.x << "," << dir.y << ","
+                         << dir.z << (lanes ? " lanes" : " one cell"));
+                    const std::uint64_t packs = direct.context().enqueues("light_pack_byte");
+                    const auto La = direct.storedLightVolume(p);
+                    // (the renderers may share one context)
+                    const bool wrote = direct.context().enqueues("light_pack_byte") == packs;
+                    written += wrote;
+                    if (dir.x == -1 && dir.y == -1) { // the three-sweep blend
+                        CHECK(planSweeps(v.dims, v.spacing, {dir}, p.light, 16).size() == 3);
+                        CHECK(wrote != images);
+                    }
+                    const auto Lb = packed.storedLightVolume(p);
+                    REQUIRE(La.size() == Lb.size());
+                    std::size_t differ = 0;
+                    for (std::size_t i = 0; i < La.size(); ++i)
+                        differ += La[i] != Lb[i];
+                    CHECK(differ == 0);
+                    const Image ia = direct.render(p), ib = packed.render(p);
+                    CHECK(ia.rgb == ib.rgb);
+                    ++compared;
                 }
-                const auto Lb = packed.storedLightVolume(p);
-                REQUIRE(La.size() == Lb.size());
-                std::size_t differ = 0;
-                for (std::size_t i = 0; i < La.size(); ++i)
-                    differ += La[i] != Lb[i];
-                CHECK(differ == 0);
-                const Image ia = direct.render(p), ib = packed.render(p);
-                CHECK(ia.rgb == ib.rgb);
-                ++compared;
-            }
-    CHECK(compared == 16);
-    CHECK(written == (images ? 0 : 10)); // images pack as before
+    }
+    CHECK(compared == 32);
+    CHECK(written == (images ? 0 : 20)); // images pack as before
 }
