@@ -464,6 +464,30 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     // all of it lies in empty bricks (empty_space_test.cpp).
     const float crossed = ceil(step / fmin(fmin(brick.x, brick.y), brick.z));
     const int minLeap = crossed <= 1.0f ? 1 : 1 + (int)crossed;
+#ifdef KL_SPLIT
+    // The last sample takes on the tail to the box exit, constant at f at the tail's middle
+    // (below): a leap passes over it only where that middle lies in an empty brick, the tail
+    // transparent too (empty_space_test.cpp, "a segment that cuts a visible brick's corner").
+    // Never leaping over it would shade every ray's last sample: 40 % of a bonsai frame.
+    const lanei lastSample = kl_convert_lanei_sat(ceil((t1 - t0) / step - 0.5f) - 1.0f);
+    lanei keepLast;
+    {
+        const lanef tl = t0 + (kl_convert_lanef(lastSample) + 0.5f) * step;
+        const lanef tt = tl + 0.5f * (t1 - tl); // the fold's t + 0.5 tail
+        const float inv = 1.0f / (float)p.bricks.w;
+#ifdef KL_PART
+        const lanef wz = (oz + tt * dz + h.z) * p.invSpacing.z - (float)p.part.z;
+#else
+        const lanef wz = (oz + tt * dz + h.z) * p.invSpacing.z;
+#endif
+        const lanei wx = clamp(kl_convert_lanei((ox + tt * dx + h.x) * p.invSpacing.x * inv), 0,
+                               p.bricks.x - 1);
+        const lanei wy = clamp(kl_convert_lanei((oy + tt * dy + h.y) * p.invSpacing.y * inv), 0,
+                               p.bricks.y - 1);
+        const lanei wb = clamp(kl_convert_lanei(wz * inv), 0, p.bricks.z - 1);
+        keepLast = kl_gather_occupancy(leapGrid, (wb * p.bricks.y + wy) * p.bricks.x + wx) == 0;
+    }
+#endif
 #endif
 #endif
 #ifdef KL_PART
@@ -529,10 +553,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
             }
 #endif
 #ifdef KL_SPLIT
-            // The last sample is never leapt over: it takes on the tail to the box exit.
-            const lanei lastSample =
-                kl_convert_lanei_sat(ceil((t1 - t0) / step - 0.5f) - 1.0f);
-            leap = leap & (i < lastSample);
+            leap = leap & ((i < lastSample) | !keepLast);
 #endif
 #else
             const lanei leap = active & !occupied;
@@ -558,7 +579,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 // the ray, for ever.
                 const lanei to = kl_convert_lanei_sat(ceil((tExit - t0) / step - 0.5f) - 1.0f);
 #ifdef KL_SPLIT
-                i = select(i, max(i, min(to, lastSample - 1)), leap);
+                i = select(i, max(i, select(to, min(to, lastSample - 1), keepLast)), leap);
 #else
                 i = select(i, max(i, to), leap);
 #endif
