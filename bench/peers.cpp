@@ -176,7 +176,12 @@ Runners findRunners() {
     if (!capture("command -v xvfb-run 2>/dev/null").empty())
         // -a searches up from -n; starting at a number of this process's own makes a clash with
         // another xvfb-run at the same moment (which can take our X server away) unlikely.
-        r.display = format("xvfb-run -a -n %d ", 100 + int(getpid() % 800));
+        // -noreset: the script opens one render window per peer, and Xvfb by default resets
+        // when its last client leaves; the likely cause of a second window's "bad X server
+        // connection" in bench_smoke under ctest with no other X user running (not reproduced
+        // in 90 open-close cycles alone). The screen is xvfb-run's default.
+        r.display = format("xvfb-run -a -n %d -s '-screen 0 1280x1024x24 -noreset' ",
+                           100 + int(getpid() % 800));
     else if (!std::getenv("DISPLAY"))
         r.skipped = "no X display for VTK's render window: xvfb-run not found and DISPLAY unset";
     return r;
