@@ -377,7 +377,14 @@ nlohmann::json runPeers(Bench& bench) {
             bench.progress(format("%s: %s (VTK %s) peer %s (log %s)", bv.key.c_str(),
                                   in.kind.c_str(), in.vtk().c_str(), group.c_str(),
                                   log.string().c_str()));
-            const int rc = std::system(command.c_str());
+            int rc = std::system(command.c_str());
+            if (rc != 0 && readText(log).find("bad X server connection") != std::string::npos) {
+                // The X server went away under VTK (see the xvfb-run flags above): once more,
+                // with a fresh server; a second failure is reported as any other.
+                bench.progress(format("%s: the X server went away under VTK; running %s again",
+                                      bv.key.c_str(), group.c_str()));
+                rc = std::system(command.c_str());
+            }
             const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
             const std::string text = readText(stdoutFile);
             removeIfThere(stdoutFile);
