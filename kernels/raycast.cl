@@ -357,6 +357,28 @@ KL_INLINE void kl_segment_rgb(__global const float* a, lanei r0, lanei r1, lanef
 }
 #endif
 
+#ifdef KL_SKIP_EMPTY
+// The brick holding grid coordinates u (clamped to the grid of bricks), its index and, where
+// wanted, its coordinates.
+KL_INLINE lanei kl_brick_at(const RaycastParams* p, lanef ux, lanef uy, lanef uz, lanei* bx,
+                            lanei* by, lanei* bz) {
+    const float inv = 1.0f / (float)p->bricks.w;
+    *bx = clamp(kl_convert_lanei(ux * inv), 0, p->bricks.x - 1);
+    *by = clamp(kl_convert_lanei(uy * inv), 0, p->bricks.y - 1);
+    *bz = clamp(kl_convert_lanei(uz * inv), 0, p->bricks.z - 1);
+    return (*bz * p->bricks.y + *by) * p->bricks.x + *bx;
+}
+#endif
+
+#ifdef KL_PREINTEGRATED
+// The opacity centroid of a constant segment of optical depth tau, as a fraction of it:
+// 1 / tau - e^-tau / (1 - e^-tau), a series below 1e-2 (host/preintegration.h constantCentroid).
+KL_INLINE lanef kl_constant_centroid(lanef tau) {
+    return select(1.0f / tau + 1.0f / expm1(-tau) + 1.0f,
+                  0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+}
+#endif
+
 #if defined(KL_PREINTEGRATED)
 // The grids' point at sample i of the ray o + t d, in the march's own arithmetic (the same floats
 // as the loop's ux, uy, uz there, KL_PART's offset included): g at a sample that was not shaded
@@ -474,18 +496,15 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
     {
         const lanef tl = t0 + (kl_convert_lanef(lastSample) + 0.5f) * step;
         const lanef tt = tl + 0.5f * (t1 - tl); // the fold's t + 0.5 tail
-        const float inv = 1.0f / (float)p.bricks.w;
 #ifdef KL_PART
         const lanef wz = (oz + tt * dz + h.z) * p.invSpacing.z - (float)p.part.z;
 #else
         const lanef wz = (oz + tt * dz + h.z) * p.invSpacing.z;
 #endif
-        const lanei wx = clamp(kl_convert_lanei((ox + tt * dx + h.x) * p.invSpacing.x * inv), 0,
-                               p.bricks.x - 1);
-        const lanei wy = clamp(kl_convert_lanei((oy + tt * dy + h.y) * p.invSpacing.y * inv), 0,
-                               p.bricks.y - 1);
-        const lanei wb = clamp(kl_convert_lanei(wz * inv), 0, p.bricks.z - 1);
-        keepLast = kl_gather_occupancy(leapGrid, (wb * p.bricks.y + wy) * p.bricks.x + wx) == 0;
+        lanei wx, wy, wb;
+        const lanei wi = kl_brick_at(&p, (ox + tt * dx + h.x) * p.invSpacing.x,
+                                     (oy + tt * dy + h.y) * p.invSpacing.y, wz, &wx, &wy, &wb);
+        keepLast = kl_gather_occupancy(leapGrid, wi) == 0;
     }
 #endif
 #endif
@@ -528,11 +547,8 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SKIP_EMPTY
         lanei occupied;
         {
-            const float inv = 1.0f / (float)p.bricks.w;
-            const lanei bx = clamp(kl_convert_lanei(ux * inv), 0, p.bricks.x - 1);
-            const lanei by = clamp(kl_convert_lanei(uy * inv), 0, p.bricks.y - 1);
-            const lanei bz = clamp(kl_convert_lanei(uz * inv), 0, p.bricks.z - 1);
-            const lanei bi = (bz * p.bricks.y + by) * p.bricks.x + bx;
+            lanei bx, by, bz;
+            const lanei bi = kl_brick_at(&p, ux, uy, uz, &bx, &by, &bz);
             // The leap grid, after the visible flags (host/empty_space.h): 0 where visible, else
             // the Chebyshev distance d to the nearest visible brick.
             const lanei d = kl_gather_occupancy(leapGrid, bi);
@@ -542,14 +558,11 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
 #ifdef KL_SPLIT
             if (kl_any(leap)) { // the midpoint's brick, half a step back
                 const float back = -0.5f * step;
-                const lanei mx = clamp(kl_convert_lanei((ux + back * dx * p.invSpacing.x) * inv),
-                                       0, p.bricks.x - 1);
-                const lanei my = clamp(kl_convert_lanei((uy + back * dy * p.invSpacing.y) * inv),
-                                       0, p.bricks.y - 1);
-                const lanei mz = clamp(kl_convert_lanei((uz + back * dz * p.invSpacing.z) * inv),
-                                       0, p.bricks.z - 1);
-                leap = leap & (kl_gather_occupancy(leapGrid, (mz * p.bricks.y + my) * p.bricks.x +
-                                                                 mx) != 0);
+                lanei mx, my, mz;
+                const lanei mi = kl_brick_at(&p, ux + back * dx * p.invSpacing.x,
+                                             uy + back * dy * p.invSpacing.y,
+                                             uz + back * dz * p.invSpacing.z, &mx, &my, &mz);
+                leap = leap & (kl_gather_occupancy(leapGrid, mi) != 0);
             }
 #endif
 #ifdef KL_SPLIT
@@ -733,10 +746,8 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 lanef centroid = 0.0f, s1 = 0.0f, alpha = 0.0f, wH = 0.0f;
                 if (kl_any(plain)) {
                     const lanef tau = -logT, tauH = 0.5f * tau;
-                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
-                    s1 = select(1.0f / tauH + 1.0f / expm1(-tauH) + 1.0f,
-                                0.5f - tauH / 12.0f + tauH * tauH * tauH / 720.0f, tauH < 1e-2f);
+                    centroid = kl_constant_centroid(tau);
+                    s1 = kl_constant_centroid(tauH);
                     alpha = -expm1(logT);
                     // A constant first segment of split-box is its half 2 alone.
                     alpha = select(alpha, -expm1(-tauH), entry);
@@ -852,8 +863,7 @@ __kernel void raycast(KL_DATA_GRID volume, KL_SHAPE_GRID shape, KL_LIGHT_GRID li
                 lanef centroid = 0.0f, alpha = 0.0f;
                 if (kl_any(plain)) {
                     const lanef tau = -logT;
-                    centroid = select(1.0f / tau + 1.0f / expm1(logT) + 1.0f,
-                                      0.5f - tau / 12.0f + tau * tau * tau / 720.0f, tau < 1e-2f);
+                    centroid = kl_constant_centroid(tau);
                     alpha = -expm1(logT);
                 }
                 // Otherwise alpha_seg and c_seg, s_c = (alpha c, alpha s_c) / alpha_seg.
